@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.18)
+project(touchless VERSION 0.1.0 DESCRIPTION "Touchless electrostatic detumble simulation" LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(TOUCHLESS_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(TOUCHLESS_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(TOUCHLESS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+
+if(TOUCHLESS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Header-only engine: include/touchless/*.hpp (+ .hxx definitions, .txx extern templates).
+add_library(touchless_core INTERFACE)
+add_library(touchless::core ALIAS touchless_core)
+target_include_directories(touchless_core INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(touchless_core INTERFACE Eigen3::Eigen)
+target_compile_features(touchless_core INTERFACE cxx_std_17)
+
+# Compiled part: explicit instantiations and non-template code.
+file(GLOB TOUCHLESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(touchless STATIC ${TOUCHLESS_SOURCES})
+add_library(touchless::touchless ALIAS touchless)
+target_link_libraries(touchless PUBLIC touchless::core SUNDIALS::cvode_shared SUNDIALS::arkode_shared
+                                       SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+                                       SUNDIALS::sunlinsoldense_shared)
+target_compile_options(touchless PRIVATE -Wall -Wextra)
+
+if(SKBUILD)
+  add_subdirectory(bindings)
+else()
+  if(TOUCHLESS_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+  endif()
+  if(TOUCHLESS_BUILD_BENCHMARKS)
+    enable_testing()
+    add_subdirectory(benchmarks)
+  endif()
+  add_subdirectory(examples)
+endif()

@@ -1,0 +1,56 @@
+#pragma once
+// Rigid-body attitude, MODEL.md §3. Quaternions are Euler parameters, scalar first,
+// beta_BN = (b0, b1, b2, b3), Schaub & Junkins convention: [BN] maps N components to B.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+
+#include "touchless/errors.hpp"
+
+namespace touchless {
+
+using Quat = Eigen::Vector4d;  //!< Euler parameters, scalar first
+
+//! Throws InvalidInput unless beta is finite and not (near) zero.
+inline void validate_quaternion(const Quat& beta, const std::string& field = "quat_BN") {
+  detail::require_finite_vec(field, beta);
+  const double n = beta.norm();
+  if (!(n > 1e-12)) detail::fail(field + ".norm", n, "quaternion must be non-zero");
+}
+
+inline Quat normalized(const Quat& beta) { return beta / beta.norm(); }
+
+//! Direction cosine matrix [BN] (N components -> B components).
+inline Eigen::Matrix3d dcm_BN(const Quat& b) {
+  const double b0 = b[0], b1 = b[1], b2 = b[2], b3 = b[3];
+  Eigen::Matrix3d C;
+  C << b0 * b0 + b1 * b1 - b2 * b2 - b3 * b3, 2 * (b1 * b2 + b0 * b3), 2 * (b1 * b3 - b0 * b2),
+      2 * (b1 * b2 - b0 * b3), b0 * b0 - b1 * b1 + b2 * b2 - b3 * b3, 2 * (b2 * b3 + b0 * b1),
+      2 * (b1 * b3 + b0 * b2), 2 * (b2 * b3 - b0 * b1), b0 * b0 - b1 * b1 - b2 * b2 + b3 * b3;
+  return C;
+}
+
+//! Kinematics beta_dot = 1/2 beta (x) (0, omega_BN_B)  (omega in B components).
+inline Quat quat_rate(const Quat& b, const Eigen::Vector3d& w) {
+  return 0.5 * Quat(-b[1] * w[0] - b[2] * w[1] - b[3] * w[2], b[0] * w[0] - b[3] * w[1] + b[2] * w[2],
+                    b[3] * w[0] + b[0] * w[1] - b[1] * w[2], -b[2] * w[0] + b[1] * w[1] + b[0] * w[2]);
+}
+
+//! Euler's equations I w_dot = -w x I w + L, with full inertia (I_inv precomputed).
+inline Eigen::Vector3d omega_rate(const Eigen::Matrix3d& I, const Eigen::Matrix3d& I_inv,
+                                  const Eigen::Vector3d& w, const Eigen::Vector3d& L_B) {
+  return I_inv * (L_B - w.cross(I * w));
+}
+
+//! Rotational kinetic energy T = 1/2 w^T I w [J].
+inline double kinetic_energy(const Eigen::Matrix3d& I, const Eigen::Vector3d& w) {
+  return 0.5 * w.dot(I * w);
+}
+
+//! Inertial angular momentum H_N = [NB] I w [N m s].
+inline Eigen::Vector3d momentum_N(const Eigen::Matrix3d& I, const Quat& beta, const Eigen::Vector3d& w) {
+  return dcm_BN(beta).transpose() * (I * w);
+}
+
+}  // namespace touchless

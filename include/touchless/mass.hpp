@@ -1,0 +1,64 @@
+#pragma once
+// Mass properties of the box-and-panel target, MODEL.md §1 (paper Tables 1-2, eqs 5-6),
+// and the MSM sphere tables of paper Table 3.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "touchless/msm.hpp"
+
+namespace touchless {
+
+//! Uniform rectangular box, edges along the body axes.
+struct Box {
+  double mass_kg;
+  Eigen::Vector3d center_B_m;  //!< [m] from the body origin O
+  Eigen::Vector3d size_m;      //!< [m] edge lengths along x, y, z
+};
+
+//! Point mass.
+struct PointMass {
+  double mass_kg;
+  Eigen::Vector3d position_B_m;  //!< [m] from the body origin O
+};
+
+//! Mass, CM and inertia about the CM, in body axes.
+struct MassProperties {
+  double mass_kg = 0;
+  Eigen::Vector3d cm_B_m = Eigen::Vector3d::Zero();              //!< [m] from O
+  Eigen::Matrix3d inertia_cm_B = Eigen::Matrix3d::Zero();        //!< [kg m^2] about the CM
+};
+
+//! Composes uniform boxes and point masses (parallel-axis theorem). Validates each part.
+MassProperties compose(const std::vector<Box>& boxes, const std::vector<PointMass>& points = {});
+
+//! Throws InvalidInput (naming `field`) unless I is finite, symmetric, positive definite
+//! and satisfies the triangle inequality of principal moments.
+void validate_inertia(const Eigen::Matrix3d& I, const std::string& field = "inertia");
+
+//! Where the 1000 kg offset mass sits (MODEL.md §1): concentric with the bus (eq 5) or a
+//! point mass at the +x edge (1.5, 0, 0) m (eq 6).
+enum class OffsetMass { Bus, XEdge };
+
+//! The box-and-panel target's parts (MODEL.md §1, FIX of the paper's prose).
+std::vector<Box> box_and_panel_boxes(OffsetMass where);
+std::vector<PointMass> box_and_panel_points(OffsetMass where);
+MassProperties box_and_panel(OffsetMass where = OffsetMass::Bus);
+
+//! Paper Table 3: MSM sphere models of the box-and-panel, positions from the bus centre O.
+//! n_spheres in {1, 2, 3}.
+SphereSet<Eigen::Dynamic> msm_model_from_bus(int n_spheres);
+
+//! The same model with positions relative to a CM c_B (MODEL.md §1: rho_i = p_i - c).
+template <int N>
+SphereSet<N> msm_model(const Eigen::Vector3d& cm_B_m, int n_spheres = N) {
+  static_assert(N == Eigen::Dynamic || (N >= 1 && N <= 3), "Table 3 has 1, 2 and 3 sphere models");
+  const SphereSet<Eigen::Dynamic> d = msm_model_from_bus(n_spheres);
+  if (N != Eigen::Dynamic && d.size() != N)
+    detail::fail("n_spheres", n_spheres, "does not match the template sphere count " + std::to_string(N));
+  Positions<N> p = d.r_B();
+  p.colwise() -= cm_B_m;
+  return SphereSet<N>(VectorN<N>(d.radius()), p, "msm_model");
+}
+
+}  // namespace touchless

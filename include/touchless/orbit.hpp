@@ -1,0 +1,93 @@
+#pragma once
+// Relative orbit, MODEL.md §4, paper eqs (12)-(17): Clohessy-Wiltshire dynamics in the
+// Hill frame H = {o_r, o_theta, o_h} and Linearized Relative Orbit Elements (LROE)
+// X = [A1, A2, x_off, y_off, B1, B2] [m].
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <cmath>
+
+#include "touchless/errors.hpp"
+
+namespace touchless {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix63d = Eigen::Matrix<double, 6, 3>;
+using Matrix36d = Eigen::Matrix<double, 3, 6>;
+
+//! Default GEO mean motion [rad/s] (MODEL.md §1).
+inline constexpr double kMeanMotionGEO = 7.2921159e-5;
+
+//! CW acceleration (without forcing) of the servicer relative to the target, in H.
+inline Eigen::Vector3d cw_acceleration(double n, const Eigen::Vector3d& r_H, const Eigen::Vector3d& v_H) {
+  return {2 * n * v_H.y() + 3 * n * n * r_H.x(), -2 * n * v_H.x(), -n * n * r_H.z()};
+}
+
+//! Eq (12) and its time derivative: LROE -> (r_H [m], v_H [m/s]) at time t [s].
+inline void lroe_to_rv(const Vector6d& X, double n, double t, Eigen::Vector3d& r_H, Eigen::Vector3d& v_H) {
+  const double c = std::cos(n * t), s = std::sin(n * t);
+  const double A1 = X[0], A2 = X[1], xo = X[2], yo = X[3], B1 = X[4], B2 = X[5];
+  r_H = {A1 * c - A2 * s + xo, -2 * A1 * s - 2 * A2 * c - 1.5 * n * t * xo + yo, B1 * c - B2 * s};
+  v_H = {-n * A1 * s - n * A2 * c, -2 * n * A1 * c + 2 * n * A2 * s - 1.5 * n * xo, -n * B1 * s - n * B2 * c};
+}
+
+//! Inverse of eq (12) (MODEL.md §4): (r_H, v_H) at time t -> LROE.
+inline Vector6d rv_to_lroe(const Eigen::Vector3d& r, const Eigen::Vector3d& v, double n, double t) {
+  const double c = std::cos(n * t), s = std::sin(n * t);
+  const double xo = 4 * r.x() + 2 * v.y() / n;
+  const double A1 = c * (r.x() - xo) - s * v.x() / n;
+  const double A2 = -s * (r.x() - xo) - c * v.x() / n;
+  const double yo = r.y() + 2 * A1 * s + 2 * A2 * c + 1.5 * n * t * xo;
+  const double B1 = c * r.z() - s * v.z() / n;
+  const double B2 = -s * r.z() - c * v.z() / n;
+  Vector6d X;
+  X << A1, A2, xo, yo, B1, B2;
+  return X;
+}
+
+//! Eq (14): X_dot = B(t) a_H, B = dX/dv of the inverse map (includes the 1/n factor).
+inline Matrix63d lroe_B(double n, double t) {
+  const double c = std::cos(n * t), s = std::sin(n * t);
+  Matrix63d B;
+  B << -s, -2 * c, 0,  //
+      -c, 2 * s, 0,    //
+      0, 2, 0,         //
+      -2, 3 * n * t, 0,  //
+      0, 0, -s,        //
+      0, 0, -c;
+  return B / n;
+}
+
+//! dX/dr of the inverse map (the position Jacobian; with lroe_B it linearises X(r, v)).
+inline Matrix63d lroe_dX_dr(double n, double t) {
+  const double c = std::cos(n * t), s = std::sin(n * t);
+  // x_off = 4x + 2 vy/n; x - x_off = -3x - 2vy/n.
+  Matrix63d D;
+  D << -3 * c, 0, 0,  //
+      3 * s, 0, 0,    //
+      4, 0, 0,        //
+      2 * s * (-3 * c) + 2 * c * (3 * s) + 6 * n * t, 1, 0,  //
+      0, 0, c,        //
+      0, 0, -s;
+  return D;
+}
+
+//! Eq (17): K = n 1e4 diag(1, 1, 30, 1, 1, 1).
+inline Vector6d lroe_gain_diag(double n) {
+  Vector6d k;
+  k << 1, 1, 30, 1, 1, 1;
+  return n * 1e4 * k;
+}
+
+//! Pseudo-inverse feedback matrix P = (B^T B)^-1 B^T (3x6) of eq (16).
+inline Matrix36d lroe_pinv(const Matrix63d& B) {
+  const Eigen::Matrix3d BtB = B.transpose() * B;
+  return BtB.inverse() * B.transpose();  // 3x3 SPD, well conditioned for n t of days
+}
+
+//! Eq (16): u = -(B^T B)^-1 B^T K (X - X_r) [m/s^2], K diagonal.
+inline Eigen::Vector3d lroe_feedback(const Vector6d& X, const Vector6d& X_r, double n, double t,
+                                     const Vector6d& K_diag) {
+  return -lroe_pinv(lroe_B(n, t)) * (K_diag.asDiagonal() * (X - X_r));
+}
+
+}  // namespace touchless

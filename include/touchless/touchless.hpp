@@ -1,0 +1,8 @@
+#pragma once
+// Umbrella header of the touchless engine.
+#include "touchless/attitude.hpp"
+#include "touchless/control.hpp"
+#include "touchless/errors.hpp"
+#include "touchless/mass.hpp"
+#include "touchless/msm.hpp"
+#include "touchless/orbit.hpp"

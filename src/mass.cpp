@@ -1,0 +1,108 @@
+// Mass properties: boxes + point masses, validation, box-and-panel target, Table 3.
+#include "touchless/mass.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+namespace touchless {
+
+namespace {
+// Parallel-axis term m (|d|^2 E - d d^T) [kg m^2].
+Eigen::Matrix3d steiner(double m, const Eigen::Vector3d& d) {
+  return m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+}
+}  // namespace
+
+MassProperties compose(const std::vector<Box>& boxes, const std::vector<PointMass>& points) {
+  MassProperties mp;
+  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < boxes.size(); ++k) {
+    const std::string f = "boxes[" + std::to_string(k) + "]";
+    detail::require_positive(f + ".mass_kg", boxes[k].mass_kg);
+    detail::require_finite_vec(f + ".center_B_m", boxes[k].center_B_m);
+    for (int a = 0; a < 3; ++a)
+      detail::require_positive(f + ".size_m[" + std::to_string(a) + "]", boxes[k].size_m[a]);
+    mp.mass_kg += boxes[k].mass_kg;
+    first_moment += boxes[k].mass_kg * boxes[k].center_B_m;
+  }
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::string f = "points[" + std::to_string(k) + "]";
+    detail::require_positive(f + ".mass_kg", points[k].mass_kg);
+    detail::require_finite_vec(f + ".position_B_m", points[k].position_B_m);
+    mp.mass_kg += points[k].mass_kg;
+    first_moment += points[k].mass_kg * points[k].position_B_m;
+  }
+  if (!(mp.mass_kg > 0)) detail::fail("mass_kg", mp.mass_kg, "a body needs at least one part with mass");
+  mp.cm_B_m = first_moment / mp.mass_kg;
+  for (const Box& b : boxes) {
+    const Eigen::Vector3d s2 = b.size_m.cwiseAbs2();
+    const Eigen::Vector3d own = b.mass_kg / 12.0 * Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y());
+    mp.inertia_cm_B += own.asDiagonal();
+    mp.inertia_cm_B += steiner(b.mass_kg, b.center_B_m - mp.cm_B_m);
+  }
+  for (const PointMass& p : points) mp.inertia_cm_B += steiner(p.mass_kg, p.position_B_m - mp.cm_B_m);
+  return mp;
+}
+
+void validate_inertia(const Eigen::Matrix3d& I, const std::string& field) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      detail::require_finite(field + "[" + std::to_string(r) + "][" + std::to_string(c) + "]", I(r, c));
+  const double scale = I.cwiseAbs().maxCoeff();
+  for (int r = 0; r < 3; ++r)
+    for (int c = r + 1; c < 3; ++c)
+      if (std::abs(I(r, c) - I(c, r)) > 1e-9 * scale)
+        detail::fail(field + "[" + std::to_string(r) + "][" + std::to_string(c) + "]", I(r, c),
+                     "inertia must be symmetric (transposed entry " + detail::to_str(I(c, r)) + ")");
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (I + I.transpose()));
+  const Eigen::Vector3d J = es.eigenvalues();  // ascending
+  if (!(J[0] > 0))
+    detail::fail(field + ".min_principal_moment", J[0], "inertia must be positive definite");
+  // Triangle inequality J1 + J2 >= J3 of principal moments (physical mass distribution).
+  if (J[0] + J[1] < J[2] * (1 - 1e-12))
+    detail::fail(field + ".principal_moments_sum", J[0] + J[1],
+                 "violates the triangle inequality: J1 + J2 < J3 = " + detail::to_str(J[2]));
+}
+
+std::vector<Box> box_and_panel_boxes(OffsetMass where) {
+  // MODEL.md §1 FIX: bus cube 3 m, 1490 kg at O; panel 3 x 0.2 x 8.5 m, 510 kg at (0, 1.4, 5.75).
+  std::vector<Box> b{{1490.0, {0, 0, 0}, {3, 3, 3}}, {510.0, {0, 1.4, 5.75}, {3, 0.2, 8.5}}};
+  if (where == OffsetMass::Bus) b.push_back({1000.0, {0, 0, 0}, {3, 3, 3}});  // eq (5)
+  return b;
+}
+
+std::vector<PointMass> box_and_panel_points(OffsetMass where) {
+  if (where == OffsetMass::XEdge) return {{1000.0, {1.5, 0, 0}}};  // eq (6)
+  return {};
+}
+
+MassProperties box_and_panel(OffsetMass where) {
+  return compose(box_and_panel_boxes(where), box_and_panel_points(where));
+}
+
+SphereSet<Eigen::Dynamic> msm_model_from_bus(int n_spheres) {
+  Eigen::VectorXd R;
+  Eigen::Matrix3Xd p;
+  switch (n_spheres) {
+    case 3:
+      R = Eigen::Vector3d(2.039490, 1.323119, 1.120085);
+      p.resize(3, 3);
+      p << 0, 0, 0, -0.008373, 1.318888, 1.554560, -0.166258, 4.583897, 8.971854;
+      break;
+    case 2:
+      R = Eigen::Vector2d(2.202207, 1.467764);
+      p.resize(3, 2);
+      p << 0, 0, 0.134982, 1.596384, 0.209640, 8.182859;
+      break;
+    case 1:
+      R = Eigen::VectorXd::Constant(1, 3.021);
+      p.resize(3, 1);
+      p << 0, 0.626, 2.914;
+      break;
+    default:
+      detail::fail("n_spheres", n_spheres, "paper Table 3 has MSM models with 1, 2 or 3 spheres");
+  }
+  return SphereSet<Eigen::Dynamic>(R, p, "msm_model");
+}
+
+}  // namespace touchless

@@ -1,0 +1,9 @@
+// Explicit instantiations of the MSM interaction for the sphere counts the engine uses.
+#include "touchless/msm.hpp"
+
+namespace touchless {
+template class MsmInteraction<1, 1>;
+template class MsmInteraction<2, 1>;
+template class MsmInteraction<3, 1>;
+template class MsmInteraction<Eigen::Dynamic, 1>;
+}  // namespace touchless

@@ -1,0 +1,28 @@
+find_package(Catch2 2 REQUIRED)
+include(${Catch2_DIR}/Catch.cmake)
+
+# Catch2's main, compiled once.
+add_library(touchless_catch_main STATIC catch_main.cpp)
+target_link_libraries(touchless_catch_main PUBLIC Catch2::Catch2)
+
+function(touchless_add_test name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE touchless::touchless touchless_catch_main)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+touchless_add_test(test_msm)
+touchless_add_test(test_mass)
+touchless_add_test(test_attitude)
+touchless_add_test(test_orbit)
+touchless_add_test(test_control)
+touchless_add_test(test_errors)
+
+# Heap-allocation proof: this executable instantiates the MSM templates itself, with
+# Eigen's runtime malloc check on and eigen_assert throwing, and does not link the
+# precompiled instantiations (which are built without the check).
+add_executable(test_no_malloc test_no_malloc.cpp ${CMAKE_SOURCE_DIR}/src/mass.cpp)
+target_link_libraries(test_no_malloc PRIVATE touchless::core touchless_catch_main)
+target_compile_definitions(test_no_malloc PRIVATE TOUCHLESS_NO_EXTERN_TEMPLATES EIGEN_RUNTIME_NO_MALLOC)
+catch_discover_tests(test_no_malloc TEST_PREFIX "test_no_malloc: ")
