@@ -15,6 +15,7 @@ option(TOUCHLESS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6 REQUIRED)
+find_package(NLopt REQUIRED)
 
 if(TOUCHLESS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -35,7 +36,7 @@ add_library(touchless STATIC ${TOUCHLESS_SOURCES})
 add_library(touchless::touchless ALIAS touchless)
 target_link_libraries(touchless PUBLIC touchless::core SUNDIALS::cvode_shared SUNDIALS::arkode_shared
                                        SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-                                       SUNDIALS::sunlinsoldense_shared)
+                                       SUNDIALS::sunlinsoldense_shared NLopt::nlopt)
 target_compile_options(touchless PRIVATE -Wall -Wextra)
 
 if(SKBUILD)

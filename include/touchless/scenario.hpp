@@ -1,0 +1,105 @@
+#pragma once
+// Scenario: every parameter of MODEL.md with its default, and the paper's presets (§7).
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "touchless/attitude.hpp"
+#include "touchless/mass.hpp"
+#include "touchless/orbit.hpp"
+
+namespace touchless {
+
+inline constexpr double kDeg = 0.017453292519943295;  //!< [rad/deg]
+
+enum class OrbitKind { LeadFollower, Optimized, Custom };  //!< reference orbit X_r (MODEL.md §4, §6)
+enum class ControlTiming { Continuous, Sampled };          //!< MODEL.md §5 timing
+enum class RateSource { Hill, Inertial };                  //!< omega_hat = omega_B/H (default) or omega_B/N
+enum class IntegratorKind { CvodeBdf, ArkodeImex };        //!< see Simulator
+enum class RelativeMotion { Orbit, FixedInertial };        //!< CW + LROE control, or deep-space fixed offset
+
+//! Relative-orbit optimizer settings, MODEL.md §6.
+struct OrbitOptimizerSettings {
+  double r_star_m = 17.5;      //!< [m] minimum separation r*
+  double upper_bound_m = 100;  //!< [m] bound on each LROE element (lower bound 0)
+  int samples = 50;            //!< samples of one orbit, t_i = i P / samples
+  int starts = 16;             //!< multi-start count (seeded, reproducible)
+  unsigned seed = 1;
+  double xtol_rel = 1e-10;
+  int max_evals = 20000;       //!< per start
+};
+
+struct Scenario {
+  std::string name = "custom";
+
+  // --- Target (MODEL.md §1) ---
+  OffsetMass offset_mass = OffsetMass::Bus;  //!< eq (5) or eq (6)
+  int truth_spheres = 3;                     //!< 1..3: paper Table 3; other n: generated model
+  int control_spheres = 3;                   //!< 1..3: paper Table 3
+  double target_mass_kg = 3000.0;            //!< m_T in the relative dynamics
+  std::optional<Eigen::Vector3d> believed_cm_B_m;  //!< [m] from O; default: the true CM
+
+  // --- Servicer ---
+  double servicer_radius_m = 2.0;
+  double servicer_mass_kg = 500.0;
+
+  // --- Electrostatics (§2) and potential control (§5) ---
+  double k_c = kCoulomb;        //!< [N m^2/C^2]
+  double rcond_min = kRcondMin;
+  bool potentials_on = true;    //!< false: no electrostatics at all (conservation tests)
+  double phi_T_V = -20e3;       //!< [V] target potential
+  double phi_max_V = 20e3;      //!< [V] servicer potential magnitude
+  bool saturated = false;       //!< tangent saturation of C_phi
+  double saturation_eps = 0.05;
+  double omega_sat_rad_s = 0.5 * kDeg;
+  RateSource rate_source = RateSource::Hill;
+  ControlTiming timing = ControlTiming::Continuous;
+  double control_period_s = 5.0;  //!< [s] sampled mode
+  double dwell_s = 1.0;           //!< [s] minimum dwell after a switch (continuous mode)
+
+  // --- Relative orbit (§4, §6) ---
+  RelativeMotion relative_motion = RelativeMotion::Orbit;
+  double mean_motion_rad_s = kMeanMotionGEO;
+  OrbitKind orbit = OrbitKind::Optimized;
+  Vector6d X_r_m = (Vector6d() << 0, 0, 0, 17.5, 0, 0).finished();  //!< used for Custom / LeadFollower
+  double lroe_gain_scale = 1e4;   //!< K = n * scale * diag(1, 1, 30, 1, 1, 1), eq (17)
+  bool feedforward = true;        //!< cancel the control-model electrostatic acceleration
+  bool orbit_control = true;      //!< LROE feedback on
+  Eigen::Vector3d fixed_offset_N_m = Eigen::Vector3d(0, 17.5, 0);  //!< FixedInertial servicer position
+  OrbitOptimizerSettings optimizer;
+
+  // --- Initial state and run ---
+  Eigen::Vector3d omega0_BN_B_rad_s = Eigen::Vector3d(0.9, 1.7, -0.6) * kDeg;
+  Quat quat0_BN = Quat(1, 0, 0, 0);  //!< B = N = H at t = 0
+  double hours = 240.0;
+  double output_dt_s = 60.0;
+
+  // --- Integrator ---
+  IntegratorKind integrator = IntegratorKind::CvodeBdf;
+  double rtol = 1e-8;
+  double atol_quat = 1e-10;
+  double atol_omega_rad_s = 1e-12;
+  double atol_r_m = 1e-6;
+  double atol_v_m_s = 1e-9;
+  double atol_dv_m_s = 1e-6;
+  double max_step_s = 0.0;       //!< 0: no limit
+  long max_steps = 50000000;     //!< step budget for the whole run (0: none)
+  double max_wall_s = 0.0;       //!< wall-time budget (0: none)
+};
+
+//! Throws InvalidInput naming the field and value for any parameter out of range.
+void validate(const Scenario& s);
+
+//! Names of the paper presets (MODEL.md §7): fig6, fig6-lf, fig8, fig8-lf, fig10, fig12, fig14.
+std::vector<std::string> preset_names();
+//! The preset scenario; throws InvalidInput for an unknown name.
+Scenario preset(const std::string& name);
+
+//! Mass properties of the scenario's target (eq 5 or 6).
+MassProperties target_mass_properties(const Scenario& s);
+
+//! Initial inertial angular momentum H_N [N m s] of the scenario.
+Eigen::Vector3d initial_momentum_N(const Scenario& s);
+
+}  // namespace touchless

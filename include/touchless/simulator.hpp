@@ -1,0 +1,78 @@
+#pragma once
+// Coupled attitude/relative-orbit detumble simulation (MODEL.md §3-§5), integrated by
+// SUNDIALS. State (14): quat_BN (4), omega_BN_B (3), r_H (3), v_H (3), Delta-V (1).
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+
+#include "touchless/errors.hpp"
+#include "touchless/scenario.hpp"
+
+namespace touchless {
+
+using Series3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using Series4 = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>;
+using Series6 = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+
+struct RunStats {
+  long steps = 0;             //!< integrator steps
+  long rhs_evals = 0;         //!< right-hand-side evaluations (all parts)
+  long jac_evals = 0;         //!< Jacobian evaluations
+  long lin_setups = 0;        //!< linear solver setups
+  long nonlin_iters = 0;      //!< Newton iterations
+  long err_test_fails = 0;
+  long nonlin_conv_fails = 0;
+  long root_evals = 0;        //!< switching-function evaluations by the root finder
+  long restarts = 0;          //!< integrator re-initialisations (at switches)
+  long switches = 0;          //!< potential sign changes
+  long dwell_holds = 0;       //!< switches deferred by the minimum dwell
+  double wall_s = 0;          //!< [s] wall time of the run
+  double restart_wall_s = 0;  //!< [s] wall time spent in re-initialisations
+  std::string integrator;     //!< "cvode-bdf" or "arkode-imex"
+};
+
+//! Time histories on the output grid (MODEL.md §3-§4) and run statistics.
+struct Result {
+  Scenario scenario;       //!< the scenario that was run (X_r_m filled in)
+  Vector6d X_r_m;          //!< [m] reference LROE used
+  Eigen::VectorXd t_s;     //!< [s]
+  Series3 omega_BN_B;      //!< [rad/s]
+  Series4 quat_BN;         //!< Euler parameters, scalar first
+  Series3 H_N;             //!< [N m s] inertial angular momentum
+  Eigen::VectorXd T_J;     //!< [J] rotational kinetic energy
+  Series3 r_H_m;           //!< [m] servicer relative to the target CM, Hill frame
+  Series3 v_H_m_s;         //!< [m/s]
+  Eigen::VectorXd phi_S_V; //!< [V] commanded servicer potential (held value)
+  Eigen::VectorXd dV_m_s;  //!< [m/s] accumulated thrust Delta-V
+  Series6 X_m;             //!< [m] osculating LROE
+  RunStats stats;
+  bool completed = false;
+  std::string error;       //!< empty when completed
+  Eigen::Index size() const { return t_s.size(); }
+};
+
+//! A run that failed: the message names the time and the cause; partial() holds the
+//! history up to the failure.
+class SimulationError : public NumericalError {
+ public:
+  SimulationError(const std::string& what, Result partial)
+      : NumericalError(what), partial_(std::move(partial)) {}
+  const Result& partial() const noexcept { return partial_; }
+
+ private:
+  Result partial_;
+};
+
+//! Progress callback: (t [s], t_final [s]) -> keep going? Returning false stops the run
+//! cleanly with completed = false and error = "cancelled".
+using ProgressFn = std::function<bool(double, double)>;
+
+//! Runs the scenario: validates it, resolves the reference orbit (optimizing it for
+//! OrbitKind::Optimized), dispatches to the fixed-size simulator for the sphere counts.
+//! Throws InvalidInput for bad parameters, SimulationError (with partial result) on failure.
+Result simulate(const Scenario& s, const ProgressFn& progress = {});
+
+//! The reference orbit X_r the scenario uses (runs the optimizer for Optimized).
+Vector6d resolve_reference_orbit(const Scenario& s);
+
+}  // namespace touchless

@@ -1,0 +1,98 @@
+// Scenario validation and the paper presets (MODEL.md §7).
+#include "touchless/scenario.hpp"
+
+#include <cmath>
+
+namespace touchless {
+
+using detail::fail;
+using detail::require_finite;
+using detail::require_nonnegative;
+using detail::require_positive;
+
+void validate(const Scenario& s) {
+  if (s.truth_spheres < 1 || s.truth_spheres > 400)
+    fail("truth_spheres", s.truth_spheres, "must be 1..3 (paper Table 3) or a generated model of up to 400");
+  if (s.control_spheres < 1 || s.control_spheres > 3)
+    fail("control_spheres", s.control_spheres, "must be 1, 2 or 3 (paper Table 3)");
+  require_positive("target_mass_kg", s.target_mass_kg);
+  if (s.believed_cm_B_m) detail::require_finite_vec("believed_cm_B_m", *s.believed_cm_B_m);
+  require_positive("servicer_radius_m", s.servicer_radius_m);
+  require_positive("servicer_mass_kg", s.servicer_mass_kg);
+  require_positive("k_c", s.k_c);
+  if (!(s.rcond_min >= 0 && s.rcond_min < 1)) fail("rcond_min", s.rcond_min, "must be in [0, 1)");
+  require_finite("phi_T_V", s.phi_T_V);
+  require_positive("phi_max_V", s.phi_max_V);
+  if (!(s.saturation_eps > 0 && s.saturation_eps <= 1)) fail("saturation_eps", s.saturation_eps, "must be in (0, 1]");
+  require_positive("omega_sat_rad_s", s.omega_sat_rad_s);
+  require_positive("control_period_s", s.control_period_s);
+  require_nonnegative("dwell_s", s.dwell_s);
+  if (s.timing == ControlTiming::Continuous && s.dwell_s == 0.0)
+    fail("dwell_s", s.dwell_s,
+         "continuous control needs a minimum dwell > 0: the ideal law slides and switches without bound (MODEL.md §5)");
+  require_positive("mean_motion_rad_s", s.mean_motion_rad_s);
+  detail::require_finite_vec("X_r_m", s.X_r_m);
+  require_nonnegative("lroe_gain_scale", s.lroe_gain_scale);
+  detail::require_finite_vec("fixed_offset_N_m", s.fixed_offset_N_m);
+  require_positive("optimizer.r_star_m", s.optimizer.r_star_m);
+  if (!(s.optimizer.upper_bound_m > s.optimizer.r_star_m / 2) || !std::isfinite(s.optimizer.upper_bound_m))
+    fail("optimizer.upper_bound_m", s.optimizer.upper_bound_m, "must be finite and > r_star_m / 2");
+  if (s.optimizer.samples < 3) fail("optimizer.samples", s.optimizer.samples, "must be >= 3");
+  if (s.optimizer.starts < 1) fail("optimizer.starts", s.optimizer.starts, "must be >= 1");
+  require_positive("optimizer.xtol_rel", s.optimizer.xtol_rel);
+  if (s.optimizer.max_evals < 10) fail("optimizer.max_evals", s.optimizer.max_evals, "must be >= 10");
+  detail::require_finite_vec("omega0_BN_B_rad_s", s.omega0_BN_B_rad_s);
+  if (s.omega0_BN_B_rad_s.norm() > 1.0)
+    fail("omega0_BN_B_rad_s.norm", s.omega0_BN_B_rad_s.norm(), "tumble above 1 rad/s (57 deg/s) is outside the model");
+  validate_quaternion(s.quat0_BN, "quat0_BN");
+  if (!(s.hours > 0) || !std::isfinite(s.hours) || s.hours > 24.0 * 366)
+    fail("hours", s.hours, "must be in (0, 8784]");
+  require_positive("output_dt_s", s.output_dt_s);
+  if (s.output_dt_s > s.hours * 3600) fail("output_dt_s", s.output_dt_s, "exceeds the run duration");
+  if (s.hours * 3600 / s.output_dt_s > 5e7)
+    fail("output_dt_s", s.output_dt_s, "gives more than 5e7 output samples");
+  if (!(s.rtol >= 1e-14 && s.rtol <= 1e-2)) fail("rtol", s.rtol, "must be in [1e-14, 1e-2]");
+  require_positive("atol_quat", s.atol_quat);
+  require_positive("atol_omega_rad_s", s.atol_omega_rad_s);
+  require_positive("atol_r_m", s.atol_r_m);
+  require_positive("atol_v_m_s", s.atol_v_m_s);
+  require_positive("atol_dv_m_s", s.atol_dv_m_s);
+  require_nonnegative("max_step_s", s.max_step_s);
+  if (s.max_steps < 0) fail("max_steps", double(s.max_steps), "must be >= 0 (0: no budget)");
+  require_nonnegative("max_wall_s", s.max_wall_s);
+  if (s.relative_motion == RelativeMotion::FixedInertial && s.fixed_offset_N_m.norm() <= s.servicer_radius_m)
+    fail("fixed_offset_N_m.norm", s.fixed_offset_N_m.norm(), "servicer would sit inside the target");
+}
+
+std::vector<std::string> preset_names() {
+  return {"fig6", "fig6-lf", "fig8", "fig8-lf", "fig10", "fig12", "fig14"};
+}
+
+Scenario preset(const std::string& name) {
+  Scenario s;
+  s.name = name;
+  const Eigen::Vector3d w68(0.9, 1.7, -0.6);
+  if (name == "fig6" || name == "fig6-lf") {
+    s.omega0_BN_B_rad_s = Eigen::Vector3d(-1.374, 0.5, 1.374) * kDeg;
+  } else if (name == "fig8" || name == "fig8-lf" || name == "fig10" || name == "fig12" || name == "fig14") {
+    s.omega0_BN_B_rad_s = w68 * kDeg;
+  } else {
+    std::string known;
+    for (const auto& p : preset_names()) known += (known.empty() ? "" : ", ") + p;
+    throw InvalidInput("preset", name, "unknown preset; known: " + known);
+  }
+  s.orbit = (name == "fig6-lf" || name == "fig8-lf") ? OrbitKind::LeadFollower : OrbitKind::Optimized;
+  if (name == "fig10") s.control_spheres = 2;
+  if (name == "fig12") s.control_spheres = 1;
+  if (name == "fig14") s.offset_mass = OffsetMass::XEdge;
+  return s;
+}
+
+MassProperties target_mass_properties(const Scenario& s) { return box_and_panel(s.offset_mass); }
+
+Eigen::Vector3d initial_momentum_N(const Scenario& s) {
+  const MassProperties mp = target_mass_properties(s);
+  return momentum_N(mp.inertia_cm_B, normalized(s.quat0_BN), s.omega0_BN_B_rad_s);
+}
+
+}  // namespace touchless
