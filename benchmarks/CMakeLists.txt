@@ -1,1 +1,24 @@
+# Google Benchmark executables (Debian libbenchmark-dev 1.7). Each is also registered with
+# ctest as a smoke run: every benchmark once, one iteration (--benchmark_min_time=0 is a
+# plain number of seconds in 1.7; 0 stops after the first iteration).
+#
+# Full measurement:
+#   build-bench/benchmarks/bench_msm --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+find_package(benchmark REQUIRED)
 
+option(TOUCHLESS_NATIVE "Compile the benchmark executables with -march=native (not portable)" OFF)
+
+function(touchless_add_benchmark name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE touchless::touchless benchmark::benchmark)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  if(TOUCHLESS_NATIVE)
+    target_compile_options(${name} PRIVATE -march=native)
+  endif()
+  add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0 --benchmark_repetitions=1)
+  set_tests_properties(${name}_smoke PROPERTIES LABELS benchmark TIMEOUT 120)
+endfunction()
+
+touchless_add_benchmark(bench_msm bench_msm.cpp bench_msm_inline.cpp)
+# Templates instantiated (and inlinable) in this file instead of taken from src/msm.cpp.
+set_source_files_properties(bench_msm_inline.cpp PROPERTIES COMPILE_DEFINITIONS TOUCHLESS_NO_EXTERN_TEMPLATES)

@@ -1,0 +1,208 @@
+#pragma once
+// The coupled detumble dynamics (MODEL.md §3-§5) as right-hand sides for SUNDIALS,
+// templated on the truth (NT) and control (NC) sphere counts.
+//
+// State y (14): quat_BN (0..3), omega_BN_B (4..6), r_H (7..9), v_H (10..12), Delta-V (13).
+// The translational feedback (16)-(17) is linear in (r_H, v_H) and stiff; it is the
+// "implicit" part f_I of an IMEX split. Everything else (attitude, electrostatics, the
+// Delta-V integrand) is the non-stiff part f_E. f = f_E + f_I for the BDF integrator.
+#include <Eigen/Core>
+#include <cmath>
+
+#include "touchless/attitude.hpp"
+#include "touchless/control.hpp"
+#include "touchless/mass.hpp"
+#include "touchless/msm.hpp"
+#include "touchless/orbit.hpp"
+#include "touchless/scenario.hpp"
+
+namespace touchless {
+
+using State = Eigen::Matrix<double, 14, 1>;
+using StateJac = Eigen::Matrix<double, 14, 14, Eigen::ColMajor>;
+
+//! Block offsets in the state.
+struct Idx {
+  static constexpr int quat = 0, omega = 4, r = 7, v = 10, dv = 13, size = 14;
+};
+
+template <int NT, int NC>
+class DetumbleModel {
+ public:
+  DetumbleModel(const Scenario& s, const MassProperties& truth_mp, const SphereSet<NT>& truth_spheres,
+                const SphereSet<NC>& control_spheres, const Vector6d& X_r)
+      : s_(s),
+        I_(truth_mp.inertia_cm_B),
+        I_inv_(truth_mp.inertia_cm_B.inverse()),
+        X_r_(X_r),
+        n_(s.mean_motion_rad_s),
+        K_(lroe_gain_diag(s.mean_motion_rad_s) * (s.lroe_gain_scale / 1e4)),
+        mass_factor_(1.0 / s.servicer_mass_kg + 1.0 / s.target_mass_kg) {
+    const SphereSet<1> servicer(VectorN<1>::Constant(s.servicer_radius_m), Positions<1>::Zero(), "servicer");
+    truth_ = MsmInteraction<NT>(truth_spheres, servicer, s.k_c, s.rcond_min);
+    control_ = MsmInteraction<NC>(control_spheres, servicer, s.k_c, s.rcond_min);
+    truth_.resize(truth_res_);
+    control_.resize(control_res_);
+    // The controller's servicer position is relative to the CM it believes in.
+    cm_error_B_ = s.believed_cm_B_m ? Eigen::Vector3d(truth_mp.cm_B_m - *s.believed_cm_B_m)
+                                    : Eigen::Vector3d::Zero();
+  }
+
+  //! Sign of the servicer potential currently held (+1 / -1).
+  double sign = 1.0;
+  long rhs_count = 0;
+
+  const Eigen::Matrix3d& inertia() const { return I_; }
+  double mean_motion() const { return n_; }
+
+  //! Servicer position relative to the target CM, in B [m], and [BH] at time t.
+  void geometry(double t, const State& y, Eigen::Matrix3d& C_BH, Eigen::Vector3d& r_B) const {
+    if (s_.relative_motion == RelativeMotion::FixedInertial) {
+      C_BH = dcm_BN(y.segment<4>(Idx::quat).normalized());  // H = N in deep space
+      r_B = C_BH * s_.fixed_offset_N_m;
+      return;
+    }
+    C_BH = dcm_BN(y.segment<4>(Idx::quat).normalized()) * dcm_NH(n_, t);
+    r_B = C_BH * y.segment<3>(Idx::r);
+  }
+
+  //! omega_hat: the rate the controller sees (MODEL.md §5).
+  Eigen::Vector3d omega_hat(const State& y, const Eigen::Matrix3d& C_BH) const {
+    const Eigen::Vector3d w = y.segment<3>(Idx::omega);
+    if (s_.rate_source == RateSource::Inertial || s_.relative_motion == RelativeMotion::FixedInertial) return w;
+    // [BH] col 2 = o_h in B; H rotates at n about o_h relative to N.
+    return w - n_ * C_BH.col(2);
+  }
+
+  double potential_magnitude(const Eigen::Vector3d& w_hat) const {
+    return potential_coefficient(s_.phi_max_V, s_.saturated, w_hat.norm(), s_.saturation_eps, s_.omega_sat_rad_s);
+  }
+
+  //! Switching function s = phi_T omega_hat^T L_ST_hat with the control model.
+  double switching(double t, const State& y) const {
+    if (!s_.potentials_on) return 1.0;
+    Eigen::Matrix3d C_BH;
+    Eigen::Vector3d r_B;
+    geometry(t, y, C_BH, r_B);
+    control_.evaluate(r_B + cm_error_B_, s_.phi_max_V, s_.phi_T_V, control_res_);
+    return switching_function(omega_hat(y, C_BH), control_res_.L_ST_B, s_.phi_T_V);
+  }
+
+  //! Lyapunov-optimal sign at (t, y): -sign(s), ties keep the current sign (eq 11).
+  double optimal_sign(double t, const State& y) const {
+    const double sw = switching(t, y);
+    return sw > 0 ? -1.0 : (sw < 0 ? 1.0 : sign);
+  }
+
+  //! Commanded servicer potential [V] at (t, y) with the held sign.
+  double phi_S(double t, const State& y) const {
+    if (!s_.potentials_on) return 0.0;
+    Eigen::Matrix3d C_BH;
+    Eigen::Vector3d r_B;
+    geometry(t, y, C_BH, r_B);
+    return sign * potential_magnitude(omega_hat(y, C_BH));
+  }
+
+  //! Non-stiff part f_E: attitude, electrostatic accelerations, Delta-V integrand.
+  void rhs_explicit(double t, const State& y, State& f) {
+    ++rhs_count;
+    const Quat beta = y.segment<4>(Idx::quat);
+    const Eigen::Vector3d w = y.segment<3>(Idx::omega);
+    Eigen::Matrix3d C_BH;
+    Eigen::Vector3d r_B;
+    geometry(t, y, C_BH, r_B);
+    Eigen::Vector3d L_B = Eigen::Vector3d::Zero(), a_es_H = L_B, a_ff_H = L_B;
+    if (s_.potentials_on) {
+      const double phi_S = sign * potential_magnitude(omega_hat(y, C_BH));
+      truth_.evaluate(r_B, phi_S, s_.phi_T_V, truth_res_);
+      L_B = truth_res_.L_T_B;
+      // Relative acceleration of the servicer: F_S (1/m_S + 1/m_T), MODEL.md §4.
+      a_es_H = C_BH.transpose() * truth_res_.F_S_B * mass_factor_;
+      if (s_.feedforward && s_.relative_motion == RelativeMotion::Orbit) {
+        control_.evaluate(r_B + cm_error_B_, phi_S, s_.phi_T_V, control_res_);
+        a_ff_H = C_BH.transpose() * control_res_.F_S_B * mass_factor_;
+      }
+    }
+    f.segment<4>(Idx::quat) = quat_rate(beta, w);
+    f.segment<3>(Idx::omega) = omega_rate(I_, I_inv_, w, L_B);
+    f.segment<3>(Idx::r).setZero();
+    if (s_.relative_motion == RelativeMotion::Orbit) {
+      // u = u_fb - a_ff; the feed-forward part is explicit, the feedback implicit.
+      f.segment<3>(Idx::v) = a_es_H - a_ff_H;
+      f[Idx::dv] = (feedback(t, y) - a_ff_H).norm();
+    } else {
+      f.segment<3>(Idx::v).setZero();
+      f[Idx::dv] = 0;
+    }
+  }
+
+  //! Stiff linear part f_I: CW kinematics and dynamics plus the LROE feedback (16).
+  void rhs_implicit(double t, const State& y, State& f) const {
+    f.setZero();
+    if (s_.relative_motion != RelativeMotion::Orbit) return;
+    const Eigen::Vector3d r = y.segment<3>(Idx::r), v = y.segment<3>(Idx::v);
+    f.segment<3>(Idx::r) = v;
+    f.segment<3>(Idx::v) = cw_acceleration(n_, r, v) + feedback(t, y);
+  }
+
+  //! Jacobian of f_I (exact: f_I is linear in r, v).
+  void jac_implicit(double t, StateJac& J) const {
+    J.setZero();
+    if (s_.relative_motion != RelativeMotion::Orbit) return;
+    J.block<3, 3>(Idx::r, Idx::v).setIdentity();
+    Eigen::Matrix3d Ar = Eigen::Matrix3d::Zero(), Av = Ar;  // CW
+    Ar(0, 0) = 3 * n_ * n_;
+    Ar(2, 2) = -n_ * n_;
+    Av(0, 1) = 2 * n_;
+    Av(1, 0) = -2 * n_;
+    if (s_.orbit_control) {
+      const Matrix63d B = lroe_B(n_, t);
+      const Matrix36d PK = lroe_pinv(B) * K_.asDiagonal();
+      Ar -= PK * lroe_dX_dr(n_, t);
+      Av -= PK * B;
+    }
+    J.block<3, 3>(Idx::v, Idx::r) = Ar;
+    J.block<3, 3>(Idx::v, Idx::v) = Av;
+  }
+
+  //! Approximate Jacobian of f_E: rigid-body terms without the electrostatic coupling.
+  void jac_explicit_approx(const State& y, StateJac& J) const {
+    const Quat b = y.segment<4>(Idx::quat);
+    const Eigen::Vector3d w = y.segment<3>(Idx::omega);
+    // d(beta_dot)/d(beta) = 1/2 Omega(w); d(beta_dot)/d(w) = 1/2 B(beta).
+    Eigen::Matrix4d Om;
+    Om << 0, -w[0], -w[1], -w[2], w[0], 0, w[2], -w[1], w[1], -w[2], 0, w[0], w[2], w[1], -w[0], 0;
+    J.block<4, 4>(Idx::quat, Idx::quat) += 0.5 * Om;
+    Eigen::Matrix<double, 4, 3> Bq;
+    Bq << -b[1], -b[2], -b[3], b[0], -b[3], b[2], b[3], b[0], -b[1], -b[2], b[1], b[0];
+    J.block<4, 3>(Idx::quat, Idx::omega) += 0.5 * Bq;
+    // d(w_dot)/dw = I^-1 ([I w x] - [w x] I).
+    const Eigen::Vector3d h = I_ * w;
+    Eigen::Matrix3d hx, wx;
+    hx << 0, -h.z(), h.y(), h.z(), 0, -h.x(), -h.y(), h.x(), 0;
+    wx << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+    J.block<3, 3>(Idx::omega, Idx::omega) += I_inv_ * (hx - wx * I_);
+  }
+
+  //! LROE feedback acceleration (16) [m/s^2], H frame.
+  Eigen::Vector3d feedback(double t, const State& y) const {
+    if (!s_.orbit_control) return Eigen::Vector3d::Zero();
+    const Vector6d X = rv_to_lroe(y.segment<3>(Idx::r), y.segment<3>(Idx::v), n_, t);
+    return lroe_feedback(X, X_r_, n_, t, K_);
+  }
+
+ private:
+  const Scenario& s_;
+  Eigen::Matrix3d I_, I_inv_;
+  Vector6d X_r_;
+  double n_;
+  Vector6d K_;
+  double mass_factor_;
+  Eigen::Vector3d cm_error_B_;
+  MsmInteraction<NT> truth_;
+  MsmInteraction<NC> control_;
+  mutable typename MsmInteraction<NT>::Result truth_res_;
+  mutable typename MsmInteraction<NC>::Result control_res_;
+};
+
+}  // namespace touchless

@@ -1,0 +1,550 @@
+// Scenario runner: event loop (switching, dwell, sampling, output grid) over two SUNDIALS
+// back ends. MODEL.md §3-§5.
+//
+// CVODE BDF (Newton, dense): one multistep method for the whole state. A restart after a
+// potential switch discards its history (order 1, small first step).
+// ARKODE ARK-IMEX: the stiff linear translational feedback implicit, the rest explicit;
+// one-step, so ARKStepReset restarts at a switch keeping the step size.
+#include "touchless/simulator.hpp"
+
+#include <arkode/arkode_arkstep.h>
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <chrono>
+#include <exception>
+#include <limits>
+#include <memory>
+
+#include "touchless/detumble_model.hpp"
+#include "touchless/optimizer.hpp"
+
+namespace touchless {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+Eigen::Map<State> as_state(N_Vector v) { return Eigen::Map<State>(N_VGetArrayPointer(v)); }
+
+enum class Advance { Reached, Stopped, Root, Failed };
+
+//! Model callbacks shared by both back ends (type-erased through user data).
+struct Callbacks {
+  virtual ~Callbacks() = default;
+  virtual void f_full(double t, const State& y, State& f) = 0;
+  virtual void f_explicit(double t, const State& y, State& f) = 0;
+  virtual void f_implicit(double t, const State& y, State& f) = 0;
+  virtual void jac_full(double t, const State& y, StateJac& J) = 0;
+  virtual void jac_implicit(double t, StateJac& J) = 0;
+  virtual double root(double t, const State& y) = 0;
+  std::exception_ptr error;  // exception thrown inside a SUNDIALS callback
+};
+
+template <class F>
+int guarded(Callbacks* cb, F&& f) {
+  try {
+    f();
+    return 0;
+  } catch (...) {
+    cb->error = std::current_exception();
+    return -1;  // unrecoverable: the integrator stops and we rethrow
+  }
+}
+
+int cb_full(double t, N_Vector y, N_Vector f, void* ud) {
+  auto* cb = static_cast<Callbacks*>(ud);
+  return guarded(cb, [&] {
+    State fs;
+    cb->f_full(t, as_state(y), fs);
+    as_state(f) = fs;
+  });
+}
+int cb_explicit(double t, N_Vector y, N_Vector f, void* ud) {
+  auto* cb = static_cast<Callbacks*>(ud);
+  return guarded(cb, [&] {
+    State fs;
+    cb->f_explicit(t, as_state(y), fs);
+    as_state(f) = fs;
+  });
+}
+int cb_implicit(double t, N_Vector y, N_Vector f, void* ud) {
+  auto* cb = static_cast<Callbacks*>(ud);
+  return guarded(cb, [&] {
+    State fs;
+    cb->f_implicit(t, as_state(y), fs);
+    as_state(f) = fs;
+  });
+}
+int cb_jac_full(double t, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
+  auto* cb = static_cast<Callbacks*>(ud);
+  return guarded(cb, [&] {
+    StateJac Js;
+    cb->jac_full(t, as_state(y), Js);
+    Eigen::Map<StateJac>(SUNDenseMatrix_Data(J)) = Js;  // SUNDIALS dense is column-major
+  });
+}
+int cb_jac_implicit(double t, N_Vector, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
+  auto* cb = static_cast<Callbacks*>(ud);
+  return guarded(cb, [&] {
+    StateJac Js;
+    cb->jac_implicit(t, Js);
+    Eigen::Map<StateJac>(SUNDenseMatrix_Data(J)) = Js;
+  });
+}
+int cb_root(double t, N_Vector y, double* g, void* ud) {
+  auto* cb = static_cast<Callbacks*>(ud);
+  return guarded(cb, [&] { g[0] = cb->root(t, as_state(y)); });
+}
+
+struct SundialsContext {
+  SUNContext ctx = nullptr;
+  SundialsContext() {
+    if (SUNContext_Create(nullptr, &ctx) != 0) throw NumericalError("SUNContext_Create failed");
+  }
+  ~SundialsContext() { SUNContext_Free(&ctx); }
+};
+
+//! Common interface of the two integrators.
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual void set_stop_time(double t) = 0;
+  virtual Advance advance(double tout, State& y, double& t, int& flag) = 0;
+  virtual void restart(double t, const State& y) = 0;
+  virtual void collect(RunStats& s) = 0;  // cumulative statistics
+  virtual const char* flag_name(int flag) = 0;
+};
+
+void check(int flag, const char* what) {
+  if (flag < 0) throw NumericalError(std::string(what) + " failed with flag " + std::to_string(flag));
+}
+
+class CvodeBackend final : public Backend {
+ public:
+  CvodeBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots) : y_(N_VNew_Serial(14, ctx_.ctx)) {
+    as_state(y_) = y0;
+    mem_ = CVodeCreate(CV_BDF, ctx_.ctx);
+    if (!mem_) throw NumericalError("CVodeCreate failed");
+    check(CVodeInit(mem_, cb_full, 0.0, y_), "CVodeInit");
+    atol_ = N_VNew_Serial(14, ctx_.ctx);
+    fill_atol(s, as_state(atol_));
+    check(CVodeSVtolerances(mem_, s.rtol, atol_), "CVodeSVtolerances");
+    check(CVodeSetUserData(mem_, cb), "CVodeSetUserData");
+    A_ = SUNDenseMatrix(14, 14, ctx_.ctx);
+    LS_ = SUNLinSol_Dense(y_, A_, ctx_.ctx);
+    check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
+    check(CVodeSetJacFn(mem_, cb_jac_full), "CVodeSetJacFn");
+    check(CVodeSetMaxNumSteps(mem_, 1000000), "CVodeSetMaxNumSteps");
+    if (s.max_step_s > 0) check(CVodeSetMaxStep(mem_, s.max_step_s), "CVodeSetMaxStep");
+    check(CVodeSetStabLimDet(mem_, SUNTRUE), "CVodeSetStabLimDet");
+    if (roots) {
+      check(CVodeRootInit(mem_, 1, cb_root), "CVodeRootInit");
+      int dir = -1;  // g = -sign * s falls through zero when the held sign stops being optimal
+      check(CVodeSetRootDirection(mem_, &dir), "CVodeSetRootDirection");
+      check(CVodeSetNoInactiveRootWarn(mem_), "CVodeSetNoInactiveRootWarn");
+    }
+  }
+  ~CvodeBackend() override {
+    CVodeFree(&mem_);
+    SUNLinSolFree(LS_);
+    SUNMatDestroy(A_);
+    N_VDestroy(y_);
+    N_VDestroy(atol_);
+  }
+  static void fill_atol(const Scenario& s, Eigen::Map<State> a) {
+    a.segment<4>(Idx::quat).setConstant(s.atol_quat);
+    a.segment<3>(Idx::omega).setConstant(s.atol_omega_rad_s);
+    a.segment<3>(Idx::r).setConstant(s.atol_r_m);
+    a.segment<3>(Idx::v).setConstant(s.atol_v_m_s);
+    a[Idx::dv] = s.atol_dv_m_s;
+  }
+  void set_stop_time(double t) override { check(CVodeSetStopTime(mem_, t), "CVodeSetStopTime"); }
+  Advance advance(double tout, State& y, double& t, int& flag) override {
+    flag = CVode(mem_, tout, y_, &t, CV_NORMAL);
+    y = as_state(y_);
+    if (flag == CV_SUCCESS) return Advance::Reached;
+    if (flag == CV_TSTOP_RETURN) return Advance::Stopped;
+    if (flag == CV_ROOT_RETURN) return Advance::Root;
+    return Advance::Failed;
+  }
+  void restart(double t, const State& y) override {
+    accumulate();
+    last_ = RunStats{};  // CVodeReInit zeroes the library's counters
+    as_state(y_) = y;
+    check(CVodeReInit(mem_, t, y_), "CVodeReInit");
+  }
+  void collect(RunStats& s) override {
+    accumulate();
+    s.steps = acc_.steps;
+    s.rhs_evals = acc_.rhs_evals;
+    s.jac_evals = acc_.jac_evals;
+    s.lin_setups = acc_.lin_setups;
+    s.nonlin_iters = acc_.nonlin_iters;
+    s.err_test_fails = acc_.err_test_fails;
+    s.nonlin_conv_fails = acc_.nonlin_conv_fails;
+    s.root_evals = acc_.root_evals;
+    s.integrator = "cvode-bdf";
+  }
+  const char* flag_name(int flag) override { return CVodeGetReturnFlagName(flag); }
+
+ private:
+  // CVodeReInit zeroes the counters: fold them into the running totals first.
+  void accumulate() {
+    long v = 0;
+    CVodeGetNumSteps(mem_, &v), acc_.steps += v - last_.steps, last_.steps = v;
+    CVodeGetNumRhsEvals(mem_, &v), acc_.rhs_evals += v - last_.rhs_evals, last_.rhs_evals = v;
+    CVodeGetNumJacEvals(mem_, &v), acc_.jac_evals += v - last_.jac_evals, last_.jac_evals = v;
+    CVodeGetNumLinSolvSetups(mem_, &v), acc_.lin_setups += v - last_.lin_setups, last_.lin_setups = v;
+    CVodeGetNumNonlinSolvIters(mem_, &v), acc_.nonlin_iters += v - last_.nonlin_iters, last_.nonlin_iters = v;
+    CVodeGetNumErrTestFails(mem_, &v), acc_.err_test_fails += v - last_.err_test_fails, last_.err_test_fails = v;
+    CVodeGetNumNonlinSolvConvFails(mem_, &v), acc_.nonlin_conv_fails += v - last_.nonlin_conv_fails,
+        last_.nonlin_conv_fails = v;
+    CVodeGetNumGEvals(mem_, &v), acc_.root_evals += v - last_.root_evals, last_.root_evals = v;
+  }
+  SundialsContext ctx_;
+  N_Vector y_ = nullptr, atol_ = nullptr;
+  void* mem_ = nullptr;
+  SUNMatrix A_ = nullptr;
+  SUNLinearSolver LS_ = nullptr;
+  RunStats acc_, last_;
+};
+
+class ArkodeBackend final : public Backend {
+ public:
+  ArkodeBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots) : y_(N_VNew_Serial(14, ctx_.ctx)) {
+    as_state(y_) = y0;
+    mem_ = ARKStepCreate(cb_explicit, cb_implicit, 0.0, y_, ctx_.ctx);
+    if (!mem_) throw NumericalError("ARKStepCreate failed");
+    atol_ = N_VNew_Serial(14, ctx_.ctx);
+    CvodeBackend::fill_atol(s, as_state(atol_));
+    check(ARKStepSVtolerances(mem_, s.rtol, atol_), "ARKStepSVtolerances");
+    check(ARKStepSetUserData(mem_, cb), "ARKStepSetUserData");
+    A_ = SUNDenseMatrix(14, 14, ctx_.ctx);
+    LS_ = SUNLinSol_Dense(y_, A_, ctx_.ctx);
+    check(ARKStepSetLinearSolver(mem_, LS_, A_), "ARKStepSetLinearSolver");
+    check(ARKStepSetJacFn(mem_, cb_jac_implicit), "ARKStepSetJacFn");
+    // f_I is linear but its Jacobian drifts with t (the 3nt term of B): modified Newton with a
+    // lagged Jacobian converges in one or two iterations and needs few setups.
+    check(ARKStepSetMaxNumSteps(mem_, 1000000), "ARKStepSetMaxNumSteps");
+    if (s.max_step_s > 0) check(ARKStepSetMaxStep(mem_, s.max_step_s), "ARKStepSetMaxStep");
+    if (roots) {
+      check(ARKStepRootInit(mem_, 1, cb_root), "ARKStepRootInit");
+      int dir = -1;
+      check(ARKStepSetRootDirection(mem_, &dir), "ARKStepSetRootDirection");
+      check(ARKStepSetNoInactiveRootWarn(mem_), "ARKStepSetNoInactiveRootWarn");
+    }
+  }
+  ~ArkodeBackend() override {
+    ARKStepFree(&mem_);
+    SUNLinSolFree(LS_);
+    SUNMatDestroy(A_);
+    N_VDestroy(y_);
+    N_VDestroy(atol_);
+  }
+  void set_stop_time(double t) override { check(ARKStepSetStopTime(mem_, t), "ARKStepSetStopTime"); }
+  Advance advance(double tout, State& y, double& t, int& flag) override {
+    flag = ARKStepEvolve(mem_, tout, y_, &t, ARK_NORMAL);
+    y = as_state(y_);
+    if (flag == ARK_SUCCESS) return Advance::Reached;
+    if (flag == ARK_TSTOP_RETURN) return Advance::Stopped;
+    if (flag == ARK_ROOT_RETURN) return Advance::Root;
+    return Advance::Failed;
+  }
+  void restart(double t, const State& y) override {
+    as_state(y_) = y;
+    check(ARKStepReset(mem_, t, y_), "ARKStepReset");  // keeps step size and counters
+  }
+  void collect(RunStats& s) override {
+    long v = 0, fe = 0, fi = 0;
+    ARKStepGetNumSteps(mem_, &v), s.steps = v;
+    ARKStepGetNumRhsEvals(mem_, &fe, &fi), s.rhs_evals = fe + fi;
+    ARKStepGetNumJacEvals(mem_, &v), s.jac_evals = v;
+    ARKStepGetNumLinSolvSetups(mem_, &v), s.lin_setups = v;
+    ARKStepGetNumNonlinSolvIters(mem_, &v), s.nonlin_iters = v;
+    ARKStepGetNumErrTestFails(mem_, &v), s.err_test_fails = v;
+    ARKStepGetNumNonlinSolvConvFails(mem_, &v), s.nonlin_conv_fails = v;
+    ARKStepGetNumGEvals(mem_, &v), s.root_evals = v;
+    s.integrator = "arkode-imex";
+  }
+  const char* flag_name(int flag) override { return ARKStepGetReturnFlagName(flag); }
+
+ private:
+  SundialsContext ctx_;
+  N_Vector y_ = nullptr, atol_ = nullptr;
+  void* mem_ = nullptr;
+  SUNMatrix A_ = nullptr;
+  SUNLinearSolver LS_ = nullptr;
+};
+
+template <int NT, int NC>
+class Simulator final : public Callbacks {
+ public:
+  Simulator(const Scenario& s, const Vector6d& X_r, const SphereSet<NT>& truth, const SphereSet<NC>& control,
+            const MassProperties& mp)
+      : s_(s), X_r_(X_r), model_(s_, mp, truth, control, X_r) {}
+
+  void f_full(double t, const State& y, State& f) override {
+    State fi;
+    model_.rhs_explicit(t, y, f);
+    model_.rhs_implicit(t, y, fi);
+    f += fi;
+  }
+  void f_explicit(double t, const State& y, State& f) override { model_.rhs_explicit(t, y, f); }
+  void f_implicit(double t, const State& y, State& f) override { model_.rhs_implicit(t, y, f); }
+  void jac_full(double t, const State& y, StateJac& J) override {
+    model_.jac_implicit(t, J);
+    model_.jac_explicit_approx(y, J);
+  }
+  void jac_implicit(double t, StateJac& J) override { model_.jac_implicit(t, J); }
+  double root(double t, const State& y) override {
+    if (in_dwell_) return 1.0;  // masked: the held sign may not change before the dwell ends
+    return -model_.sign * model_.switching(t, y);
+  }
+
+  Result run(const ProgressFn& progress) {
+    const auto wall0 = Clock::now();
+    const double tf = s_.hours * 3600.0;
+    const long n_out = static_cast<long>(std::floor(tf / s_.output_dt_s + 1e-9)) + 1;
+    const bool end_on_grid = std::abs((n_out - 1) * s_.output_dt_s - tf) < 1e-9 * tf;
+    const long n_samples = end_on_grid ? n_out : n_out + 1;
+    Result res;
+    res.scenario = s_;
+    res.X_r_m = X_r_;
+    allocate(res, n_samples);
+
+    State y = initial_state();
+    model_.sign = s_.potentials_on ? model_.optimal_sign(0.0, y) : 1.0;
+    const bool continuous = s_.timing == ControlTiming::Continuous && s_.potentials_on;
+    const bool sampled = s_.timing == ControlTiming::Sampled && s_.potentials_on;
+
+    std::unique_ptr<Backend> be;
+    if (s_.integrator == IntegratorKind::CvodeBdf)
+      be = std::make_unique<CvodeBackend>(s_, this, y, continuous);
+    else
+      be = std::make_unique<ArkodeBackend>(s_, this, y, continuous);
+
+    long k = 0;
+    record(res, k++, 0.0, y);
+    double t = 0.0;
+    double next_sample = sampled ? s_.control_period_s : std::numeric_limits<double>::infinity();
+    double dwell_end = -1.0;
+    double stop_set = std::numeric_limits<double>::quiet_NaN();  // stop time given to the integrator
+    auto last_progress = Clock::now();
+    auto fail = [&](const std::string& why) {
+      finish(res, k, be.get(), wall0);
+      res.error = why;
+      throw SimulationError(why, std::move(res));
+    };
+    auto switch_now = [&](double ts, State& ys) {
+      model_.sign = -model_.sign;
+      ++res.stats.switches;
+      ys.segment<4>(Idx::quat).normalize();
+      const auto r0 = Clock::now();
+      be->restart(ts, ys);
+      res.stats.restart_wall_s += seconds_since(r0);
+      ++res.stats.restarts;
+      if (continuous) {
+        in_dwell_ = true;
+        dwell_end = ts + s_.dwell_s;
+      }
+    };
+
+    while (k < n_samples) {
+      const double tout = std::min(double(k) * s_.output_dt_s, tf);
+      const double t_event = in_dwell_ ? dwell_end : next_sample;
+      const bool event_first = t_event <= tout;
+      // The integrator must not step past a pending event, even while it only interpolates
+      // to an earlier output time.
+      if (std::isfinite(t_event) && t_event != stop_set) {
+        be->set_stop_time(t_event);
+        stop_set = t_event;
+      }
+      int flag = 0;
+      double t_ret = t;
+      Advance a;
+      try {
+        a = be->advance(event_first ? t_event : tout, y, t_ret, flag);
+      } catch (...) {
+        a = Advance::Failed;
+      }
+      if (a == Advance::Failed) {
+        std::string why;
+        if (error) {
+          try {
+            std::rethrow_exception(error);
+          } catch (const std::exception& e) {
+            why = e.what();
+          }
+          error = nullptr;
+        }
+        fail("integration failed at t = " + detail::to_str(t_ret) + " s (" + detail::to_str(t_ret / 3600.0) +
+             " h): " + be->flag_name(flag) + " (flag " + std::to_string(flag) + ")" +
+             (why.empty() ? "" : ": " + why));
+      }
+      t = t_ret;
+      if (a == Advance::Root) {
+        switch_now(t, y);
+        continue;
+      }
+      if (t >= tout - 1e-12 * std::max(1.0, tout)) record(res, k++, tout, y);
+      if (event_first && t >= t_event - 1e-12 * std::max(1.0, t_event)) {
+        if (in_dwell_) {
+          in_dwell_ = false;
+          if (model_.optimal_sign(t, y) != model_.sign) {
+            ++res.stats.dwell_holds;
+            switch_now(t, y);
+          }
+        } else if (sampled) {
+          next_sample += s_.control_period_s;
+          if (model_.optimal_sign(t, y) != model_.sign) switch_now(t, y);
+        }
+      }
+      // Budgets and progress, checked on the output grid.
+      if (a == Advance::Reached || k == n_samples) {
+        if (s_.max_steps > 0) {
+          RunStats st;
+          be->collect(st);
+          if (st.steps > s_.max_steps)
+            fail("step budget exceeded at t = " + detail::to_str(t) + " s: " + std::to_string(st.steps) +
+                 " steps > max_steps = " + std::to_string(s_.max_steps));
+        }
+        if (s_.max_wall_s > 0 && seconds_since(wall0) > s_.max_wall_s)
+          fail("wall-time budget exceeded at t = " + detail::to_str(t) + " s: " +
+               detail::to_str(seconds_since(wall0)) + " s > max_wall_s = " + detail::to_str(s_.max_wall_s));
+        if (progress && (seconds_since(last_progress) > 0.1 || k == n_samples)) {
+          last_progress = Clock::now();
+          if (!progress(t, tf)) {
+            finish(res, k, be.get(), wall0);
+            res.error = "cancelled at t = " + detail::to_str(t) + " s";
+            return res;
+          }
+        }
+      }
+    }
+    finish(res, k, be.get(), wall0);
+    res.completed = true;
+    return res;
+  }
+
+ private:
+  State initial_state() const {
+    State y = State::Zero();
+    y.segment<4>(Idx::quat) = normalized(s_.quat0_BN);
+    y.segment<3>(Idx::omega) = s_.omega0_BN_B_rad_s;
+    if (s_.relative_motion == RelativeMotion::Orbit) {
+      Eigen::Vector3d r, v;
+      lroe_to_rv(X_r_, s_.mean_motion_rad_s, 0.0, r, v);  // start on the reference orbit
+      y.segment<3>(Idx::r) = r;
+      y.segment<3>(Idx::v) = v;
+    }
+    return y;
+  }
+  static void allocate(Result& r, long n) {
+    r.t_s.resize(n);
+    r.omega_BN_B.resize(n, 3);
+    r.quat_BN.resize(n, 4);
+    r.H_N.resize(n, 3);
+    r.T_J.resize(n);
+    r.r_H_m.resize(n, 3);
+    r.v_H_m_s.resize(n, 3);
+    r.phi_S_V.resize(n);
+    r.dV_m_s.resize(n);
+    r.X_m.resize(n, 6);
+  }
+  static void truncate(Result& r, long n) {
+    r.t_s.conservativeResize(n);
+    r.omega_BN_B.conservativeResize(n, 3);
+    r.quat_BN.conservativeResize(n, 4);
+    r.H_N.conservativeResize(n, 3);
+    r.T_J.conservativeResize(n);
+    r.r_H_m.conservativeResize(n, 3);
+    r.v_H_m_s.conservativeResize(n, 3);
+    r.phi_S_V.conservativeResize(n);
+    r.dV_m_s.conservativeResize(n);
+    r.X_m.conservativeResize(n, 6);
+  }
+  void record(Result& r, long k, double t, const State& y) const {
+    const Quat b = y.segment<4>(Idx::quat);
+    const Eigen::Vector3d w = y.segment<3>(Idx::omega);
+    const Eigen::Matrix3d& I = model_.inertia();
+    r.t_s[k] = t;
+    r.quat_BN.row(k) = b.transpose();
+    r.omega_BN_B.row(k) = w.transpose();
+    r.H_N.row(k) = momentum_N(I, b.normalized(), w).transpose();
+    r.T_J[k] = kinetic_energy(I, w);
+    Eigen::Vector3d rH = y.segment<3>(Idx::r), vH = y.segment<3>(Idx::v);
+    if (s_.relative_motion == RelativeMotion::FixedInertial) rH = s_.fixed_offset_N_m;
+    r.r_H_m.row(k) = rH.transpose();
+    r.v_H_m_s.row(k) = vH.transpose();
+    r.phi_S_V[k] = model_.phi_S(t, y);
+    r.dV_m_s[k] = y[Idx::dv];
+    r.X_m.row(k) = rv_to_lroe(rH, vH, model_.mean_motion(), t).transpose();
+  }
+  void finish(Result& r, long k, Backend* be, Clock::time_point wall0) const {
+    truncate(r, k);
+    const long sw = r.stats.switches, rs = r.stats.restarts, dh = r.stats.dwell_holds;
+    const double rw = r.stats.restart_wall_s;
+    be->collect(r.stats);
+    r.stats.switches = sw;
+    r.stats.restarts = rs;
+    r.stats.dwell_holds = dh;
+    r.stats.restart_wall_s = rw;
+    r.stats.wall_s = seconds_since(wall0);
+  }
+
+  Scenario s_;
+  Vector6d X_r_;
+  DetumbleModel<NT, NC> model_;
+  bool in_dwell_ = false;
+};
+
+template <int NT, int NC>
+Result run_fixed(const Scenario& s, const Vector6d& X_r, const MassProperties& mp, const ProgressFn& progress) {
+  const Eigen::Vector3d cm_ctrl = mp.cm_B_m;  // control spheres are placed on the true geometry
+  Simulator<NT, NC> sim(s, X_r, msm_model<NT>(mp.cm_B_m, s.truth_spheres), msm_model<NC>(cm_ctrl, s.control_spheres),
+                        mp);
+  return sim.run(progress);
+}
+
+template <int NT>
+Result run_truth(const Scenario& s, const Vector6d& X_r, const MassProperties& mp, const ProgressFn& progress) {
+  switch (s.control_spheres) {
+    case 1: return run_fixed<NT, 1>(s, X_r, mp, progress);
+    case 2: return run_fixed<NT, 2>(s, X_r, mp, progress);
+    default: return run_fixed<NT, 3>(s, X_r, mp, progress);
+  }
+}
+
+}  // namespace
+
+Vector6d resolve_reference_orbit(const Scenario& s) {
+  switch (s.orbit) {
+    case OrbitKind::LeadFollower: {
+      Vector6d X;
+      X << 0, 0, 0, s.optimizer.r_star_m, 0, 0;
+      return X;
+    }
+    case OrbitKind::Optimized:
+      return optimize_orbit(initial_momentum_N(s), s.mean_motion_rad_s, s.optimizer).X_r_m;
+    default:
+      return s.X_r_m;
+  }
+}
+
+Result simulate(const Scenario& s, const ProgressFn& progress) {
+  validate(s);
+  const MassProperties mp = target_mass_properties(s);
+  const Vector6d X_r = s.relative_motion == RelativeMotion::Orbit ? resolve_reference_orbit(s) : s.X_r_m;
+  switch (s.truth_spheres) {
+    case 1: return run_truth<1>(s, X_r, mp, progress);
+    case 2: return run_truth<2>(s, X_r, mp, progress);
+    case 3: return run_truth<3>(s, X_r, mp, progress);
+    default: return run_truth<Eigen::Dynamic>(s, X_r, mp, progress);
+  }
+}
+
+}  // namespace touchless
