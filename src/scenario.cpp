@@ -58,6 +58,8 @@ void validate(const Scenario& s) {
   require_positive("atol_v_m_s", s.atol_v_m_s);
   require_positive("atol_dv_m_s", s.atol_dv_m_s);
   require_nonnegative("max_step_s", s.max_step_s);
+  if (!(s.quat_norm_gain_per_s >= 0 && s.quat_norm_gain_per_s <= 1))
+    fail("quat_norm_gain_per_s", s.quat_norm_gain_per_s, "must be in [0, 1] 1/s");
   if (s.max_steps < 0) fail("max_steps", double(s.max_steps), "must be >= 0 (0: no budget)");
   require_nonnegative("max_wall_s", s.max_wall_s);
   if (s.relative_motion == RelativeMotion::FixedInertial && s.fixed_offset_N_m.norm() <= s.servicer_radius_m)

@@ -1,13 +1,11 @@
-// Scenario runner: event loop (switching, dwell, sampling, output grid) over two SUNDIALS
-// back ends. MODEL.md §3-§5.
+// Scenario runner: event loop (switching, dwell, sampling, output grid) over CVODE.
+// MODEL.md §3-§5.
 //
-// CVODE BDF (Newton, dense): one multistep method for the whole state. A restart after a
-// potential switch discards its history (order 1, small first step).
-// ARKODE ARK-IMEX: the stiff linear translational feedback implicit, the rest explicit;
-// one-step, so ARKStepReset restarts at a switch keeping the step size.
+// CVODE BDF (Newton, dense) integrates the whole 14-state. A restart after a potential
+// switch discards the multistep history (order 1, small first step); see the benchmark
+// note in README for why this is kept over ARKODE's IMEX one-step methods.
 #include "touchless/simulator.hpp"
 
-#include <arkode/arkode_arkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -36,10 +34,7 @@ enum class Advance { Reached, Stopped, Root, Failed };
 struct Callbacks {
   virtual ~Callbacks() = default;
   virtual void f_full(double t, const State& y, State& f) = 0;
-  virtual void f_explicit(double t, const State& y, State& f) = 0;
-  virtual void f_implicit(double t, const State& y, State& f) = 0;
   virtual void jac_full(double t, const State& y, StateJac& J) = 0;
-  virtual void jac_implicit(double t, StateJac& J) = 0;
   virtual double root(double t, const State& y) = 0;
   std::exception_ptr error;  // exception thrown inside a SUNDIALS callback
 };
@@ -63,36 +58,12 @@ int cb_full(double t, N_Vector y, N_Vector f, void* ud) {
     as_state(f) = fs;
   });
 }
-int cb_explicit(double t, N_Vector y, N_Vector f, void* ud) {
-  auto* cb = static_cast<Callbacks*>(ud);
-  return guarded(cb, [&] {
-    State fs;
-    cb->f_explicit(t, as_state(y), fs);
-    as_state(f) = fs;
-  });
-}
-int cb_implicit(double t, N_Vector y, N_Vector f, void* ud) {
-  auto* cb = static_cast<Callbacks*>(ud);
-  return guarded(cb, [&] {
-    State fs;
-    cb->f_implicit(t, as_state(y), fs);
-    as_state(f) = fs;
-  });
-}
 int cb_jac_full(double t, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
   auto* cb = static_cast<Callbacks*>(ud);
   return guarded(cb, [&] {
     StateJac Js;
     cb->jac_full(t, as_state(y), Js);
     Eigen::Map<StateJac>(SUNDenseMatrix_Data(J)) = Js;  // SUNDIALS dense is column-major
-  });
-}
-int cb_jac_implicit(double t, N_Vector, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
-  auto* cb = static_cast<Callbacks*>(ud);
-  return guarded(cb, [&] {
-    StateJac Js;
-    cb->jac_implicit(t, Js);
-    Eigen::Map<StateJac>(SUNDenseMatrix_Data(J)) = Js;
   });
 }
 int cb_root(double t, N_Vector y, double* g, void* ud) {
@@ -108,24 +79,16 @@ struct SundialsContext {
   ~SundialsContext() { SUNContext_Free(&ctx); }
 };
 
-//! Common interface of the two integrators.
-class Backend {
- public:
-  virtual ~Backend() = default;
-  virtual void set_stop_time(double t) = 0;
-  virtual Advance advance(double tout, State& y, double& t, int& flag) = 0;
-  virtual void restart(double t, const State& y) = 0;
-  virtual void collect(RunStats& s) = 0;  // cumulative statistics
-  virtual const char* flag_name(int flag) = 0;
-};
-
 void check(int flag, const char* what) {
   if (flag < 0) throw NumericalError(std::string(what) + " failed with flag " + std::to_string(flag));
 }
 
-class CvodeBackend final : public Backend {
+//! CVODE BDF with Newton iteration and a dense linear solver (the translational feedback
+//! is stiff, MODEL.md §4), root finding on the switching function, stop times at events.
+class CvodeBackend {
  public:
-  CvodeBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots) : y_(N_VNew_Serial(14, ctx_.ctx)) {
+  CvodeBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots)
+      : y_(N_VNew_Serial(14, ctx_.ctx)), roots_(roots) {
     as_state(y_) = y0;
     mem_ = CVodeCreate(CV_BDF, ctx_.ctx);
     if (!mem_) throw NumericalError("CVodeCreate failed");
@@ -148,7 +111,7 @@ class CvodeBackend final : public Backend {
       check(CVodeSetNoInactiveRootWarn(mem_), "CVodeSetNoInactiveRootWarn");
     }
   }
-  ~CvodeBackend() override {
+  ~CvodeBackend() {
     CVodeFree(&mem_);
     SUNLinSolFree(LS_);
     SUNMatDestroy(A_);
@@ -162,8 +125,8 @@ class CvodeBackend final : public Backend {
     a.segment<3>(Idx::v).setConstant(s.atol_v_m_s);
     a[Idx::dv] = s.atol_dv_m_s;
   }
-  void set_stop_time(double t) override { check(CVodeSetStopTime(mem_, t), "CVodeSetStopTime"); }
-  Advance advance(double tout, State& y, double& t, int& flag) override {
+  void set_stop_time(double t) { check(CVodeSetStopTime(mem_, t), "CVodeSetStopTime"); }
+  Advance advance(double tout, State& y, double& t, int& flag) {
     flag = CVode(mem_, tout, y_, &t, CV_NORMAL);
     y = as_state(y_);
     if (flag == CV_SUCCESS) return Advance::Reached;
@@ -171,13 +134,13 @@ class CvodeBackend final : public Backend {
     if (flag == CV_ROOT_RETURN) return Advance::Root;
     return Advance::Failed;
   }
-  void restart(double t, const State& y) override {
+  void restart(double t, const State& y) {
     accumulate();
     last_ = RunStats{};  // CVodeReInit zeroes the library's counters
     as_state(y_) = y;
     check(CVodeReInit(mem_, t, y_), "CVodeReInit");
   }
-  void collect(RunStats& s) override {
+  void collect(RunStats& s) {
     accumulate();
     s.steps = acc_.steps;
     s.rhs_evals = acc_.rhs_evals;
@@ -189,7 +152,7 @@ class CvodeBackend final : public Backend {
     s.root_evals = acc_.root_evals;
     s.integrator = "cvode-bdf";
   }
-  const char* flag_name(int flag) override { return CVodeGetReturnFlagName(flag); }
+  const char* flag_name(int flag) { return CVodeGetReturnFlagName(flag); }
 
  private:
   // CVodeReInit zeroes the counters: fold them into the running totals first.
@@ -203,7 +166,7 @@ class CvodeBackend final : public Backend {
     CVodeGetNumErrTestFails(mem_, &v), acc_.err_test_fails += v - last_.err_test_fails, last_.err_test_fails = v;
     CVodeGetNumNonlinSolvConvFails(mem_, &v), acc_.nonlin_conv_fails += v - last_.nonlin_conv_fails,
         last_.nonlin_conv_fails = v;
-    CVodeGetNumGEvals(mem_, &v), acc_.root_evals += v - last_.root_evals, last_.root_evals = v;
+    if (roots_) CVodeGetNumGEvals(mem_, &v), acc_.root_evals += v - last_.root_evals, last_.root_evals = v;
   }
   SundialsContext ctx_;
   N_Vector y_ = nullptr, atol_ = nullptr;
@@ -211,73 +174,7 @@ class CvodeBackend final : public Backend {
   SUNMatrix A_ = nullptr;
   SUNLinearSolver LS_ = nullptr;
   RunStats acc_, last_;
-};
-
-class ArkodeBackend final : public Backend {
- public:
-  ArkodeBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots) : y_(N_VNew_Serial(14, ctx_.ctx)) {
-    as_state(y_) = y0;
-    mem_ = ARKStepCreate(cb_explicit, cb_implicit, 0.0, y_, ctx_.ctx);
-    if (!mem_) throw NumericalError("ARKStepCreate failed");
-    atol_ = N_VNew_Serial(14, ctx_.ctx);
-    CvodeBackend::fill_atol(s, as_state(atol_));
-    check(ARKStepSVtolerances(mem_, s.rtol, atol_), "ARKStepSVtolerances");
-    check(ARKStepSetUserData(mem_, cb), "ARKStepSetUserData");
-    A_ = SUNDenseMatrix(14, 14, ctx_.ctx);
-    LS_ = SUNLinSol_Dense(y_, A_, ctx_.ctx);
-    check(ARKStepSetLinearSolver(mem_, LS_, A_), "ARKStepSetLinearSolver");
-    check(ARKStepSetJacFn(mem_, cb_jac_implicit), "ARKStepSetJacFn");
-    // f_I is linear but its Jacobian drifts with t (the 3nt term of B): modified Newton with a
-    // lagged Jacobian converges in one or two iterations and needs few setups.
-    check(ARKStepSetMaxNumSteps(mem_, 1000000), "ARKStepSetMaxNumSteps");
-    if (s.max_step_s > 0) check(ARKStepSetMaxStep(mem_, s.max_step_s), "ARKStepSetMaxStep");
-    if (roots) {
-      check(ARKStepRootInit(mem_, 1, cb_root), "ARKStepRootInit");
-      int dir = -1;
-      check(ARKStepSetRootDirection(mem_, &dir), "ARKStepSetRootDirection");
-      check(ARKStepSetNoInactiveRootWarn(mem_), "ARKStepSetNoInactiveRootWarn");
-    }
-  }
-  ~ArkodeBackend() override {
-    ARKStepFree(&mem_);
-    SUNLinSolFree(LS_);
-    SUNMatDestroy(A_);
-    N_VDestroy(y_);
-    N_VDestroy(atol_);
-  }
-  void set_stop_time(double t) override { check(ARKStepSetStopTime(mem_, t), "ARKStepSetStopTime"); }
-  Advance advance(double tout, State& y, double& t, int& flag) override {
-    flag = ARKStepEvolve(mem_, tout, y_, &t, ARK_NORMAL);
-    y = as_state(y_);
-    if (flag == ARK_SUCCESS) return Advance::Reached;
-    if (flag == ARK_TSTOP_RETURN) return Advance::Stopped;
-    if (flag == ARK_ROOT_RETURN) return Advance::Root;
-    return Advance::Failed;
-  }
-  void restart(double t, const State& y) override {
-    as_state(y_) = y;
-    check(ARKStepReset(mem_, t, y_), "ARKStepReset");  // keeps step size and counters
-  }
-  void collect(RunStats& s) override {
-    long v = 0, fe = 0, fi = 0;
-    ARKStepGetNumSteps(mem_, &v), s.steps = v;
-    ARKStepGetNumRhsEvals(mem_, &fe, &fi), s.rhs_evals = fe + fi;
-    ARKStepGetNumJacEvals(mem_, &v), s.jac_evals = v;
-    ARKStepGetNumLinSolvSetups(mem_, &v), s.lin_setups = v;
-    ARKStepGetNumNonlinSolvIters(mem_, &v), s.nonlin_iters = v;
-    ARKStepGetNumErrTestFails(mem_, &v), s.err_test_fails = v;
-    ARKStepGetNumNonlinSolvConvFails(mem_, &v), s.nonlin_conv_fails = v;
-    ARKStepGetNumGEvals(mem_, &v), s.root_evals = v;
-    s.integrator = "arkode-imex";
-  }
-  const char* flag_name(int flag) override { return ARKStepGetReturnFlagName(flag); }
-
- private:
-  SundialsContext ctx_;
-  N_Vector y_ = nullptr, atol_ = nullptr;
-  void* mem_ = nullptr;
-  SUNMatrix A_ = nullptr;
-  SUNLinearSolver LS_ = nullptr;
+  bool roots_;
 };
 
 template <int NT, int NC>
@@ -287,20 +184,20 @@ class Simulator final : public Callbacks {
             const MassProperties& mp)
       : s_(s), X_r_(X_r), model_(s_, mp, truth, control, X_r) {}
 
-  void f_full(double t, const State& y, State& f) override {
+  void f_full(double t, const State& y, State& f) {
     State fi;
     model_.rhs_explicit(t, y, f);
     model_.rhs_implicit(t, y, fi);
     f += fi;
   }
-  void f_explicit(double t, const State& y, State& f) override { model_.rhs_explicit(t, y, f); }
-  void f_implicit(double t, const State& y, State& f) override { model_.rhs_implicit(t, y, f); }
-  void jac_full(double t, const State& y, StateJac& J) override {
+  void f_explicit(double t, const State& y, State& f) { model_.rhs_explicit(t, y, f); }
+  void f_implicit(double t, const State& y, State& f) { model_.rhs_implicit(t, y, f); }
+  void jac_full(double t, const State& y, StateJac& J) {
     model_.jac_implicit(t, J);
     model_.jac_explicit_approx(y, J);
   }
-  void jac_implicit(double t, StateJac& J) override { model_.jac_implicit(t, J); }
-  double root(double t, const State& y) override {
+  void jac_implicit(double t, StateJac& J) { model_.jac_implicit(t, J); }
+  double root(double t, const State& y) {
     if (in_dwell_) return 1.0;  // masked: the held sign may not change before the dwell ends
     return -model_.sign * model_.switching(t, y);
   }
@@ -321,11 +218,7 @@ class Simulator final : public Callbacks {
     const bool continuous = s_.timing == ControlTiming::Continuous && s_.potentials_on;
     const bool sampled = s_.timing == ControlTiming::Sampled && s_.potentials_on;
 
-    std::unique_ptr<Backend> be;
-    if (s_.integrator == IntegratorKind::CvodeBdf)
-      be = std::make_unique<CvodeBackend>(s_, this, y, continuous);
-    else
-      be = std::make_unique<ArkodeBackend>(s_, this, y, continuous);
+    auto be = std::make_unique<CvodeBackend>(s_, this, y, continuous);
 
     long k = 0;
     record(res, k++, 0.0, y);
@@ -484,7 +377,7 @@ class Simulator final : public Callbacks {
     r.dV_m_s[k] = y[Idx::dv];
     r.X_m.row(k) = rv_to_lroe(rH, vH, model_.mean_motion(), t).transpose();
   }
-  void finish(Result& r, long k, Backend* be, Clock::time_point wall0) const {
+  void finish(Result& r, long k, CvodeBackend* be, Clock::time_point wall0) const {
     truncate(r, k);
     const long sw = r.stats.switches, rs = r.stats.restarts, dh = r.stats.dwell_holds;
     const double rw = r.stats.restart_wall_s;

@@ -123,7 +123,9 @@ class DetumbleModel {
         a_ff_H = C_BH.transpose() * control_res_.F_S_B * mass_factor_;
       }
     }
-    f.segment<4>(Idx::quat) = quat_rate(beta, w);
+    // Kinematics plus a constraint-stabilising term -k (|beta|^2 - 1) beta: zero on the unit
+    // sphere (the motion there is unchanged), it damps the integrator's norm drift.
+    f.segment<4>(Idx::quat) = quat_rate(beta, w) - s_.quat_norm_gain_per_s * (beta.squaredNorm() - 1.0) * beta;
     f.segment<3>(Idx::omega) = omega_rate(I_, I_inv_, w, L_B);
     f.segment<3>(Idx::r).setZero();
     if (s_.relative_motion == RelativeMotion::Orbit) {
@@ -172,7 +174,7 @@ class DetumbleModel {
     // d(beta_dot)/d(beta) = 1/2 Omega(w); d(beta_dot)/d(w) = 1/2 B(beta).
     Eigen::Matrix4d Om;
     Om << 0, -w[0], -w[1], -w[2], w[0], 0, w[2], -w[1], w[1], -w[2], 0, w[0], w[2], w[1], -w[0], 0;
-    J.block<4, 4>(Idx::quat, Idx::quat) += 0.5 * Om;
+    J.block<4, 4>(Idx::quat, Idx::quat) += 0.5 * Om - 2.0 * s_.quat_norm_gain_per_s * b * b.transpose();
     Eigen::Matrix<double, 4, 3> Bq;
     Bq << -b[1], -b[2], -b[3], b[0], -b[3], b[2], b[3], b[0], -b[1], -b[2], b[1], b[0];
     J.block<4, 3>(Idx::quat, Idx::omega) += 0.5 * Bq;

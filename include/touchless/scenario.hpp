@@ -16,7 +16,6 @@ inline constexpr double kDeg = 0.017453292519943295;  //!< [rad/deg]
 enum class OrbitKind { LeadFollower, Optimized, Custom };  //!< reference orbit X_r (MODEL.md §4, §6)
 enum class ControlTiming { Continuous, Sampled };          //!< MODEL.md §5 timing
 enum class RateSource { Hill, Inertial };                  //!< omega_hat = omega_B/H (default) or omega_B/N
-enum class IntegratorKind { CvodeBdf, ArkodeImex };        //!< see Simulator
 enum class RelativeMotion { Orbit, FixedInertial };        //!< CW + LROE control, or deep-space fixed offset
 
 //! Relative-orbit optimizer settings, MODEL.md §6.
@@ -75,8 +74,7 @@ struct Scenario {
   double hours = 240.0;
   double output_dt_s = 60.0;
 
-  // --- Integrator ---
-  IntegratorKind integrator = IntegratorKind::CvodeBdf;
+  // --- Integrator (CVODE BDF; tolerances per state block) ---
   double rtol = 1e-8;
   double atol_quat = 1e-10;
   double atol_omega_rad_s = 1e-12;
@@ -84,6 +82,7 @@ struct Scenario {
   double atol_v_m_s = 1e-9;
   double atol_dv_m_s = 1e-6;
   double max_step_s = 0.0;       //!< 0: no limit
+  double quat_norm_gain_per_s = 0.01;  //!< [1/s] quaternion norm stabilisation (0: off)
   long max_steps = 50000000;     //!< step budget for the whole run (0: none)
   double max_wall_s = 0.0;       //!< wall-time budget (0: none)
 };

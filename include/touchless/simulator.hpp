@@ -1,6 +1,6 @@
 #pragma once
 // Coupled attitude/relative-orbit detumble simulation (MODEL.md §3-§5), integrated by
-// SUNDIALS. State (14): quat_BN (4), omega_BN_B (3), r_H (3), v_H (3), Delta-V (1).
+// SUNDIALS CVODE. State (14): quat_BN (4), omega_BN_B (3), r_H (3), v_H (3), Delta-V (1).
 #include <Eigen/Core>
 #include <functional>
 #include <string>
@@ -28,7 +28,7 @@ struct RunStats {
   long dwell_holds = 0;       //!< switches deferred by the minimum dwell
   double wall_s = 0;          //!< [s] wall time of the run
   double restart_wall_s = 0;  //!< [s] wall time spent in re-initialisations
-  std::string integrator;     //!< "cvode-bdf" or "arkode-imex"
+  std::string integrator;     //!< "cvode-bdf"
 };
 
 //! Time histories on the output grid (MODEL.md §3-§4) and run statistics.
