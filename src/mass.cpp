@@ -1,7 +1,10 @@
 // Mass properties: boxes + point masses, validation, box-and-panel target, Table 3.
 #include "touchless/mass.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <limits>
 #include <cmath>
 
 namespace touchless {
@@ -103,6 +106,78 @@ SphereSet<Eigen::Dynamic> msm_model_from_bus(int n_spheres) {
       detail::fail("n_spheres", n_spheres, "paper Table 3 has MSM models with 1, 2 or 3 spheres");
   }
   return SphereSet<Eigen::Dynamic>(R, p, "msm_model");
+}
+
+double self_capacitance(const SphereSet<Eigen::Dynamic>& s, double k_c) {
+  const Eigen::Index n = s.size();
+  Eigen::MatrixXd S(n, n);
+  for (Eigen::Index k = 0; k < n; ++k)
+    for (Eigen::Index l = 0; l < n; ++l)
+      S(k, l) = k == l ? 1.0 / s.radius()[k] : 1.0 / (s.r_B().col(k) - s.r_B().col(l)).norm();
+  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success) detail::fail("spheres.elastance", 0, "not positive definite");
+  return llt.solve(Eigen::VectorXd::Ones(n)).sum() / k_c;
+}
+
+namespace {
+// Points of an nx x ny x nz lattice filling a box (cell centres).
+void lattice(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, const Eigen::Vector3i& cells,
+             std::vector<Eigen::Vector3d>& out) {
+  for (int i = 0; i < cells.x(); ++i)
+    for (int j = 0; j < cells.y(); ++j)
+      for (int k = 0; k < cells.z(); ++k)
+        out.push_back(centre - size / 2 +
+                      Eigen::Vector3d((i + 0.5) * size.x() / cells.x(), (j + 0.5) * size.y() / cells.y(),
+                                      (k + 0.5) * size.z() / cells.z()));
+}
+}  // namespace
+
+SphereSet<Eigen::Dynamic> generated_msm_model_from_bus(int n, double k_c) {
+  if (n < 10 || n > 400) detail::fail("n_spheres", n, "a generated model has 10..400 spheres");
+  // Bus: a full b x b x b lattice; panel: an nx x nz grid with nx = 2 where the count
+  // allows (else 1). Both keep the model symmetric in x, like the body.
+  int b = 1, nx = 1;
+  while ((b + 1) * (b + 1) * (b + 1) <= 0.6 * n) ++b;
+  for (int bb = b; bb >= 1; --bb)
+    if ((n - bb * bb * bb) % 2 == 0 && n - bb * bb * bb >= 2) {
+      b = bb;
+      nx = 2;
+      break;
+    }
+  const int n_bus = b * b * b, n_panel = n - n_bus;
+  std::vector<Eigen::Vector3d> p, bus, panel;
+  lattice({0, 0, 0}, {3, 3, 3}, {b, b, b}, bus);
+  lattice({0, 1.4, 5.75}, {3, 0.2, 8.5}, {nx, 1, n_panel / nx}, panel);
+  p.insert(p.end(), bus.begin(), bus.end());
+  p.insert(p.end(), panel.begin(), panel.end());
+  Eigen::Matrix3Xd P(3, n);
+  for (int i = 0; i < n; ++i) P.col(i) = p[i];
+  // Radii: a fraction (at most one) of each part's lattice cell, so neighbours may overlap
+  // as in volume MSM fits; the fraction is matched to the 3-sphere model's self-capacitance
+  // by bisection where reachable (capacitance grows with the radii; an indefinite S counts
+  // as too large).
+  const double cell_bus = 3.0 / b, cell_panel = std::min(3.0 / nx, 8.5 / (n_panel / nx));
+  Eigen::VectorXd spacing(n);
+  for (int i = 0; i < n; ++i) spacing[i] = i < n_bus ? cell_bus : cell_panel;
+  const double C_target = self_capacitance(msm_model_from_bus(3), k_c);
+  auto cap = [&](double sc) {
+    try {
+      const SphereSet<Eigen::Dynamic> trial(sc * spacing, P);
+      const double C = self_capacitance(trial, k_c);
+      const MsmInteraction<Eigen::Dynamic> check(trial, SphereSet<1>(VectorN<1>::Ones(), Positions<1>::Zero()), k_c,
+                                                 1e-6);  // keep well away from singular S
+      return C;
+    } catch (const InvalidInput&) {
+      return std::numeric_limits<double>::infinity();
+    }
+  };
+  double lo = 0.05, hi = 1.0;
+  if (cap(hi) < C_target) lo = hi;
+  for (int it = 0; it < 60 && lo < hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (cap(mid) < C_target ? lo : hi) = mid;
+  }
+  return SphereSet<Eigen::Dynamic>(0.5 * (lo + hi) * spacing, P, "generated_msm_model");
 }
 
 }  // namespace touchless

@@ -11,8 +11,8 @@ using detail::require_nonnegative;
 using detail::require_positive;
 
 void validate(const Scenario& s) {
-  if (s.truth_spheres < 1 || s.truth_spheres > 400)
-    fail("truth_spheres", s.truth_spheres, "must be 1..3 (paper Table 3) or a generated model of up to 400");
+  if (s.truth_spheres < 1 || s.truth_spheres > 400 || (s.truth_spheres > 3 && s.truth_spheres < 10))
+    fail("truth_spheres", s.truth_spheres, "must be 1..3 (paper Table 3) or 10..400 (generated model)");
   if (s.control_spheres < 1 || s.control_spheres > 3)
     fail("control_spheres", s.control_spheres, "must be 1, 2 or 3 (paper Table 3)");
   require_positive("target_mass_kg", s.target_mass_kg);

@@ -49,3 +49,23 @@ TEST_CASE("Table 3 MSM models relative to the CM", "[mass]") {
   CHECK_THROWS_AS(msm_model<2>(c, 3), InvalidInput);
   CHECK_THROWS_AS(msm_model_from_bus(4), InvalidInput);
 }
+
+TEST_CASE("Generated high-sphere-count models: size, symmetry, capacitance", "[mass]") {
+  const double C3 = self_capacitance(msm_model_from_bus(3));
+  for (int n : {10, 30, 100}) {
+    const SphereSet<Eigen::Dynamic> g = generated_msm_model_from_bus(n);
+    CHECK(g.size() == n);
+    // Mirror symmetry in x, like the body: every sphere has its mirror image.
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Vector3d m = g.r_B().col(i);
+      m.x() = -m.x();
+      double best = 1e9;
+      for (Eigen::Index j = 0; j < n; ++j) best = std::min(best, (g.r_B().col(j) - m).norm());
+      CHECK(best < 1e-12);
+    }
+    const double C = self_capacitance(g);
+    INFO("n = " << n << ": capacitance " << C << " F vs 3-sphere " << C3 << " F");
+    CHECK(std::abs(C / C3 - 1) < 0.25);
+  }
+  CHECK_THROWS_AS(generated_msm_model_from_bus(5), InvalidInput);
+}

@@ -49,11 +49,22 @@ MassProperties box_and_panel(OffsetMass where = OffsetMass::Bus);
 //! n_spheres in {1, 2, 3}.
 SphereSet<Eigen::Dynamic> msm_model_from_bus(int n_spheres);
 
+//! A generated n-sphere model of the box-and-panel (10 <= n <= 400), positions from O: spheres on
+//! lattices filling the bus cube and the panel plate, one radius per part, scaled so the
+//! model's self-capacitance equals that of the 3-sphere Table 3 model. A heuristic
+//! stand-in for a high-fidelity truth model (for cost and convergence studies), not an
+//! electric-field-matched MSM fit.
+SphereSet<Eigen::Dynamic> generated_msm_model_from_bus(int n_spheres, double k_c = kCoulomb);
+
+//! Self-capacitance [F] of a sphere set held at one potential: 1^T (k_c S)^-1 1.
+double self_capacitance(const SphereSet<Eigen::Dynamic>& s, double k_c = kCoulomb);
+
 //! The same model with positions relative to a CM c_B (MODEL.md §1: rho_i = p_i - c).
 template <int N>
 SphereSet<N> msm_model(const Eigen::Vector3d& cm_B_m, int n_spheres = N) {
   static_assert(N == Eigen::Dynamic || (N >= 1 && N <= 3), "Table 3 has 1, 2 and 3 sphere models");
-  const SphereSet<Eigen::Dynamic> d = msm_model_from_bus(n_spheres);
+  const SphereSet<Eigen::Dynamic> d =
+      n_spheres > 3 && N == Eigen::Dynamic ? generated_msm_model_from_bus(n_spheres) : msm_model_from_bus(n_spheres);
   if (N != Eigen::Dynamic && d.size() != N)
     detail::fail("n_spheres", n_spheres, "does not match the template sphere count " + std::to_string(N));
   Positions<N> p = d.r_B();
