@@ -34,7 +34,7 @@ target_compile_features(touchless_core INTERFACE cxx_std_17)
 file(GLOB TOUCHLESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(touchless STATIC ${TOUCHLESS_SOURCES})
 add_library(touchless::touchless ALIAS touchless)
-target_link_libraries(touchless PUBLIC touchless::core SUNDIALS::cvode_shared
+target_link_libraries(touchless PUBLIC touchless::core SUNDIALS::cvode_shared SUNDIALS::arkode_shared
                                        SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
                                        SUNDIALS::sunlinsoldense_shared NLopt::nlopt)
 target_compile_options(touchless PRIVATE -Wall -Wextra)

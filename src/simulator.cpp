@@ -6,6 +6,7 @@
 // note in README for why this is kept over ARKODE's IMEX one-step methods.
 #include "touchless/simulator.hpp"
 
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -83,9 +84,29 @@ void check(int flag, const char* what) {
   if (flag < 0) throw NumericalError(std::string(what) + " failed with flag " + std::to_string(flag));
 }
 
+//! What the event loop needs of an integrator.
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  virtual void set_stop_time(double t) = 0;
+  virtual Advance advance(double tout, State& y, double& t, int& flag) = 0;
+  virtual void restart(double t, const State& y) = 0;
+  virtual void add_stats(RunStats& s) = 0;  //!< adds this integrator's counters
+  virtual long steps() = 0;
+  virtual const char* flag_name(int flag) = 0;
+};
+
+void fill_atol(const Scenario& s, Eigen::Map<State> a) {
+  a.segment<4>(Idx::quat).setConstant(s.atol_quat);
+  a.segment<3>(Idx::omega).setConstant(s.atol_omega_rad_s);
+  a.segment<3>(Idx::r).setConstant(s.atol_r_m);
+  a.segment<3>(Idx::v).setConstant(s.atol_v_m_s);
+  a[Idx::dv] = s.atol_dv_m_s;
+}
+
 //! CVODE BDF with Newton iteration and a dense linear solver (the translational feedback
 //! is stiff, MODEL.md §4), root finding on the switching function, stop times at events.
-class CvodeBackend {
+class CvodeBackend final : public Integrator {
  public:
   CvodeBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots)
       : y_(N_VNew_Serial(14, ctx_.ctx)), roots_(roots) {
@@ -111,22 +132,15 @@ class CvodeBackend {
       check(CVodeSetNoInactiveRootWarn(mem_), "CVodeSetNoInactiveRootWarn");
     }
   }
-  ~CvodeBackend() {
+  ~CvodeBackend() override {
     CVodeFree(&mem_);
     SUNLinSolFree(LS_);
     SUNMatDestroy(A_);
     N_VDestroy(y_);
     N_VDestroy(atol_);
   }
-  static void fill_atol(const Scenario& s, Eigen::Map<State> a) {
-    a.segment<4>(Idx::quat).setConstant(s.atol_quat);
-    a.segment<3>(Idx::omega).setConstant(s.atol_omega_rad_s);
-    a.segment<3>(Idx::r).setConstant(s.atol_r_m);
-    a.segment<3>(Idx::v).setConstant(s.atol_v_m_s);
-    a[Idx::dv] = s.atol_dv_m_s;
-  }
-  void set_stop_time(double t) { check(CVodeSetStopTime(mem_, t), "CVodeSetStopTime"); }
-  Advance advance(double tout, State& y, double& t, int& flag) {
+  void set_stop_time(double t) override { check(CVodeSetStopTime(mem_, t), "CVodeSetStopTime"); }
+  Advance advance(double tout, State& y, double& t, int& flag) override {
     flag = CVode(mem_, tout, y_, &t, CV_NORMAL);
     y = as_state(y_);
     if (flag == CV_SUCCESS) return Advance::Reached;
@@ -134,25 +148,30 @@ class CvodeBackend {
     if (flag == CV_ROOT_RETURN) return Advance::Root;
     return Advance::Failed;
   }
-  void restart(double t, const State& y) {
+  void restart(double t, const State& y) override {
     accumulate();
     last_ = RunStats{};  // CVodeReInit zeroes the library's counters
+    ++reinits_;
     as_state(y_) = y;
     check(CVodeReInit(mem_, t, y_), "CVodeReInit");
   }
-  void collect(RunStats& s) {
+  void add_stats(RunStats& s) override {
     accumulate();
-    s.steps = acc_.steps;
-    s.rhs_evals = acc_.rhs_evals;
-    s.jac_evals = acc_.jac_evals;
-    s.lin_setups = acc_.lin_setups;
-    s.nonlin_iters = acc_.nonlin_iters;
-    s.err_test_fails = acc_.err_test_fails;
-    s.nonlin_conv_fails = acc_.nonlin_conv_fails;
-    s.root_evals = acc_.root_evals;
-    s.integrator = "cvode-bdf";
+    s.steps += acc_.steps;
+    s.rhs_evals += acc_.rhs_evals;
+    s.jac_evals += acc_.jac_evals;
+    s.lin_setups += acc_.lin_setups;
+    s.nonlin_iters += acc_.nonlin_iters;
+    s.err_test_fails += acc_.err_test_fails;
+    s.nonlin_conv_fails += acc_.nonlin_conv_fails;
+    s.root_evals += acc_.root_evals;
+    s.cvode_reinits += reinits_;
   }
-  const char* flag_name(int flag) { return CVodeGetReturnFlagName(flag); }
+  long steps() override {
+    accumulate();
+    return acc_.steps;
+  }
+  const char* flag_name(int flag) override { return CVodeGetReturnFlagName(flag); }
 
  private:
   // CVodeReInit zeroes the counters: fold them into the running totals first.
@@ -174,6 +193,69 @@ class CvodeBackend {
   SUNMatrix A_ = nullptr;
   SUNLinearSolver LS_ = nullptr;
   RunStats acc_, last_;
+  long reinits_ = 0;
+  bool roots_;
+};
+
+//! ARKODE explicit Runge-Kutta (ERKStep, order 4): the one-step method that carries the
+//! run through the short segments between switches. ERKStepReset keeps the step size, so a
+//! restart costs nothing; CVODE takes over again once a segment grows long (see run()).
+class ErkBackend final : public Integrator {
+ public:
+  ErkBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots)
+      : y_(N_VNew_Serial(14, ctx_.ctx)), roots_(roots) {
+    as_state(y_) = y0;
+    mem_ = ERKStepCreate(cb_full, 0.0, y_, ctx_.ctx);
+    if (!mem_) throw NumericalError("ERKStepCreate failed");
+    atol_ = N_VNew_Serial(14, ctx_.ctx);
+    fill_atol(s, as_state(atol_));
+    check(ERKStepSVtolerances(mem_, s.rtol, atol_), "ERKStepSVtolerances");
+    check(ERKStepSetUserData(mem_, cb), "ERKStepSetUserData");
+    check(ERKStepSetMaxNumSteps(mem_, 1000000), "ERKStepSetMaxNumSteps");
+    if (s.max_step_s > 0) check(ERKStepSetMaxStep(mem_, s.max_step_s), "ERKStepSetMaxStep");
+    if (roots) {
+      check(ERKStepRootInit(mem_, 1, cb_root), "ERKStepRootInit");
+      int dir = -1;
+      check(ERKStepSetRootDirection(mem_, &dir), "ERKStepSetRootDirection");
+      check(ERKStepSetNoInactiveRootWarn(mem_), "ERKStepSetNoInactiveRootWarn");
+    }
+  }
+  ~ErkBackend() override {
+    ERKStepFree(&mem_);
+    N_VDestroy(y_);
+    N_VDestroy(atol_);
+  }
+  void set_stop_time(double t) override { check(ERKStepSetStopTime(mem_, t), "ERKStepSetStopTime"); }
+  Advance advance(double tout, State& y, double& t, int& flag) override {
+    flag = ERKStepEvolve(mem_, tout, y_, &t, ARK_NORMAL);
+    y = as_state(y_);
+    if (flag == ARK_SUCCESS) return Advance::Reached;
+    if (flag == ARK_TSTOP_RETURN) return Advance::Stopped;
+    if (flag == ARK_ROOT_RETURN) return Advance::Root;
+    return Advance::Failed;
+  }
+  void restart(double t, const State& y) override {
+    as_state(y_) = y;
+    check(ERKStepReset(mem_, t, y_), "ERKStepReset");  // keeps the step size and counters
+  }
+  void add_stats(RunStats& s) override {
+    long v = 0;
+    ERKStepGetNumSteps(mem_, &v), s.steps += v, s.erk_steps += v;
+    ERKStepGetNumRhsEvals(mem_, &v), s.rhs_evals += v;
+    ERKStepGetNumErrTestFails(mem_, &v), s.err_test_fails += v;
+    if (roots_) ERKStepGetNumGEvals(mem_, &v), s.root_evals += v;
+  }
+  long steps() override {
+    long v = 0;
+    ERKStepGetNumSteps(mem_, &v);
+    return v;
+  }
+  const char* flag_name(int flag) override { return ERKStepGetReturnFlagName(flag); }
+
+ private:
+  SundialsContext ctx_;
+  N_Vector y_ = nullptr, atol_ = nullptr;
+  void* mem_ = nullptr;
   bool roots_;
 };
 
@@ -184,20 +266,12 @@ class Simulator final : public Callbacks {
             const MassProperties& mp)
       : s_(s), X_r_(X_r), model_(s_, mp, truth, control, X_r) {}
 
-  void f_full(double t, const State& y, State& f) {
-    State fi;
-    model_.rhs_explicit(t, y, f);
-    model_.rhs_implicit(t, y, fi);
-    f += fi;
-  }
-  void f_explicit(double t, const State& y, State& f) { model_.rhs_explicit(t, y, f); }
-  void f_implicit(double t, const State& y, State& f) { model_.rhs_implicit(t, y, f); }
-  void jac_full(double t, const State& y, StateJac& J) {
+  void f_full(double t, const State& y, State& f) override { model_.rhs(t, y, f); }
+  void jac_full(double t, const State& y, StateJac& J) override {
     model_.jac_implicit(t, J);
     model_.jac_explicit_approx(y, J);
   }
-  void jac_implicit(double t, StateJac& J) { model_.jac_implicit(t, J); }
-  double root(double t, const State& y) {
+  double root(double t, const State& y) override {
     if (in_dwell_) return 1.0;  // masked: the held sign may not change before the dwell ends
     return -model_.sign * model_.switching(t, y);
   }
@@ -218,7 +292,13 @@ class Simulator final : public Callbacks {
     const bool continuous = s_.timing == ControlTiming::Continuous && s_.potentials_on;
     const bool sampled = s_.timing == ControlTiming::Sampled && s_.potentials_on;
 
-    auto be = std::make_unique<CvodeBackend>(s_, this, y, continuous);
+    // CVODE for the long smooth stretches; after every switch the one-step ERK method
+    // (optional) until a segment has run erk_handover_steps steps without an event.
+    CvodeBackend cvode(s_, this, y, continuous);
+    std::unique_ptr<ErkBackend> erk;
+    if (s_.potentials_on && s_.erk_handover_steps > 0) erk = std::make_unique<ErkBackend>(s_, this, y, continuous);
+    Integrator* be = &cvode;
+    long erk_steps_at_event = 0;
 
     long k = 0;
     record(res, k++, 0.0, y);
@@ -228,7 +308,7 @@ class Simulator final : public Callbacks {
     double stop_set = std::numeric_limits<double>::quiet_NaN();  // stop time given to the integrator
     auto last_progress = Clock::now();
     auto fail = [&](const std::string& why) {
-      finish(res, k, be.get(), wall0);
+      finish(res, k, cvode, erk.get(), wall0);
       res.error = why;
       throw SimulationError(why, std::move(res));
     };
@@ -237,7 +317,10 @@ class Simulator final : public Callbacks {
       ++res.stats.switches;
       ys.segment<4>(Idx::quat).normalize();
       const auto r0 = Clock::now();
+      be = erk ? static_cast<Integrator*>(erk.get()) : &cvode;
       be->restart(ts, ys);
+      if (erk) erk_steps_at_event = erk->steps();
+      stop_set = std::numeric_limits<double>::quiet_NaN();  // the stop time belongs to the old one
       res.stats.restart_wall_s += seconds_since(r0);
       ++res.stats.restarts;
       if (continuous) {
@@ -283,7 +366,19 @@ class Simulator final : public Callbacks {
         switch_now(t, y);
         continue;
       }
-      if (t >= tout - 1e-12 * std::max(1.0, tout)) record(res, k++, tout, y);
+      if (t >= tout - 1e-12 * std::max(1.0, tout)) {
+        record(res, k++, tout, y);
+        // A long quiet ERK segment: hand over to CVODE, whose high order pays there.
+        if (erk && be == erk.get() && !in_dwell_ && erk->steps() - erk_steps_at_event > s_.erk_handover_steps &&
+            a == Advance::Reached) {
+          State yh = y;
+          yh.segment<4>(Idx::quat).normalize();
+          cvode.restart(t, yh);
+          be = &cvode;
+          stop_set = std::numeric_limits<double>::quiet_NaN();
+          ++res.stats.handovers;
+        }
+      }
       if (event_first && t >= t_event - 1e-12 * std::max(1.0, t_event)) {
         if (in_dwell_) {
           in_dwell_ = false;
@@ -300,7 +395,8 @@ class Simulator final : public Callbacks {
       if (a == Advance::Reached || k == n_samples) {
         if (s_.max_steps > 0) {
           RunStats st;
-          be->collect(st);
+          cvode.add_stats(st);
+          if (erk) erk->add_stats(st);
           if (st.steps > s_.max_steps)
             fail("step budget exceeded at t = " + detail::to_str(t) + " s: " + std::to_string(st.steps) +
                  " steps > max_steps = " + std::to_string(s_.max_steps));
@@ -311,14 +407,14 @@ class Simulator final : public Callbacks {
         if (progress && (seconds_since(last_progress) > 0.1 || k == n_samples)) {
           last_progress = Clock::now();
           if (!progress(t, tf)) {
-            finish(res, k, be.get(), wall0);
+            finish(res, k, cvode, erk.get(), wall0);
             res.error = "cancelled at t = " + detail::to_str(t) + " s";
             return res;
           }
         }
       }
     }
-    finish(res, k, be.get(), wall0);
+    finish(res, k, cvode, erk.get(), wall0);
     res.completed = true;
     return res;
   }
@@ -377,15 +473,11 @@ class Simulator final : public Callbacks {
     r.dV_m_s[k] = y[Idx::dv];
     r.X_m.row(k) = rv_to_lroe(rH, vH, model_.mean_motion(), t).transpose();
   }
-  void finish(Result& r, long k, CvodeBackend* be, Clock::time_point wall0) const {
+  void finish(Result& r, long k, CvodeBackend& cvode, ErkBackend* erk, Clock::time_point wall0) const {
     truncate(r, k);
-    const long sw = r.stats.switches, rs = r.stats.restarts, dh = r.stats.dwell_holds;
-    const double rw = r.stats.restart_wall_s;
-    be->collect(r.stats);
-    r.stats.switches = sw;
-    r.stats.restarts = rs;
-    r.stats.dwell_holds = dh;
-    r.stats.restart_wall_s = rw;
+    cvode.add_stats(r.stats);
+    if (erk) erk->add_stats(r.stats);
+    r.stats.integrator = erk ? "cvode-bdf+erk" : "cvode-bdf";
     r.stats.wall_s = seconds_since(wall0);
   }
 

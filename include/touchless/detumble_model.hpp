@@ -3,9 +3,9 @@
 // templated on the truth (NT) and control (NC) sphere counts.
 //
 // State y (14): quat_BN (0..3), omega_BN_B (4..6), r_H (7..9), v_H (10..12), Delta-V (13).
-// The translational feedback (16)-(17) is linear in (r_H, v_H) and stiff; it is the
-// "implicit" part f_I of an IMEX split. Everything else (attitude, electrostatics, the
-// Delta-V integrand) is the non-stiff part f_E. f = f_E + f_I for the BDF integrator.
+// The translational part, CW plus the LROE feedback (16)-(17), is linear in (r_H, v_H) and
+// stiff: its Jacobian is exact (jac_implicit). The attitude block of the Jacobian omits the
+// small electrostatic coupling (jac_explicit_approx); Newton converges regardless.
 #include <Eigen/Core>
 #include <cmath>
 
@@ -103,48 +103,52 @@ class DetumbleModel {
     return sign * potential_magnitude(omega_hat(y, C_BH));
   }
 
-  //! Non-stiff part f_E: attitude, electrostatic accelerations, Delta-V integrand.
-  void rhs_explicit(double t, const State& y, State& f) {
+  //! Full right-hand side f = f_E + f_I, sharing the trigonometry, the geometry and the
+  //! feedback between the parts (the hot path of the integrators).
+  void rhs(double t, const State& y, State& f) {
     ++rhs_count;
     const Quat beta = y.segment<4>(Idx::quat);
     const Eigen::Vector3d w = y.segment<3>(Idx::omega);
-    Eigen::Matrix3d C_BH;
+    const bool orbit = s_.relative_motion == RelativeMotion::Orbit;
+    const double c = std::cos(n_ * t), sn = std::sin(n_ * t);
+    Eigen::Matrix3d C_BH = dcm_BN(beta / beta.norm());
     Eigen::Vector3d r_B;
-    geometry(t, y, C_BH, r_B);
+    if (orbit) {
+      Eigen::Matrix3d NH;
+      NH << c, -sn, 0, sn, c, 0, 0, 0, 1;
+      C_BH = C_BH * NH;
+      r_B = C_BH * y.segment<3>(Idx::r);
+    } else {
+      r_B = C_BH * s_.fixed_offset_N_m;
+    }
     Eigen::Vector3d L_B = Eigen::Vector3d::Zero(), a_es_H = L_B, a_ff_H = L_B;
     if (s_.potentials_on) {
       const double phi_S = sign * potential_magnitude(omega_hat(y, C_BH));
       truth_.evaluate(r_B, phi_S, s_.phi_T_V, truth_res_);
       L_B = truth_res_.L_T_B;
-      // Relative acceleration of the servicer: F_S (1/m_S + 1/m_T), MODEL.md §4.
       a_es_H = C_BH.transpose() * truth_res_.F_S_B * mass_factor_;
-      if (s_.feedforward && s_.relative_motion == RelativeMotion::Orbit) {
+      if (s_.feedforward && orbit) {
         control_.evaluate(r_B + cm_error_B_, phi_S, s_.phi_T_V, control_res_);
         a_ff_H = C_BH.transpose() * control_res_.F_S_B * mass_factor_;
       }
     }
-    // Kinematics plus a constraint-stabilising term -k (|beta|^2 - 1) beta: zero on the unit
-    // sphere (the motion there is unchanged), it damps the integrator's norm drift.
     f.segment<4>(Idx::quat) = quat_rate(beta, w) - s_.quat_norm_gain_per_s * (beta.squaredNorm() - 1.0) * beta;
     f.segment<3>(Idx::omega) = omega_rate(I_, I_inv_, w, L_B);
-    f.segment<3>(Idx::r).setZero();
-    if (s_.relative_motion == RelativeMotion::Orbit) {
-      // u = u_fb - a_ff; the feed-forward part is explicit, the feedback implicit.
-      f.segment<3>(Idx::v) = a_es_H - a_ff_H;
-      f[Idx::dv] = (feedback(t, y) - a_ff_H).norm();
-    } else {
-      f.segment<3>(Idx::v).setZero();
-      f[Idx::dv] = 0;
+    if (!orbit) {
+      f.segment<7>(Idx::r).setZero();
+      return;
     }
-  }
-
-  //! Stiff linear part f_I: CW kinematics and dynamics plus the LROE feedback (16).
-  void rhs_implicit(double t, const State& y, State& f) const {
-    f.setZero();
-    if (s_.relative_motion != RelativeMotion::Orbit) return;
     const Eigen::Vector3d r = y.segment<3>(Idx::r), v = y.segment<3>(Idx::v);
+    Eigen::Vector3d u_fb = Eigen::Vector3d::Zero();
+    if (s_.orbit_control) {
+      const Vector6d X = rv_to_lroe(r, v, n_, c, sn, t);
+      u_fb = -lroe_pinv(lroe_B(n_, c, sn, t)) * (K_.asDiagonal() * (X - X_r_));
+    }
+    const Eigen::Vector3d u = u_fb - a_ff_H;  // eq (16) with the feed-forward
     f.segment<3>(Idx::r) = v;
-    f.segment<3>(Idx::v) = cw_acceleration(n_, r, v) + feedback(t, y);
+    // (a_es - a_ff) first: with control model = truth the two cancel exactly.
+    f.segment<3>(Idx::v) = cw_acceleration(n_, r, v) + (a_es_H - a_ff_H) + u_fb;
+    f[Idx::dv] = u.norm();
   }
 
   //! Jacobian of f_I (exact: f_I is linear in r, v).
@@ -184,13 +188,6 @@ class DetumbleModel {
     hx << 0, -h.z(), h.y(), h.z(), 0, -h.x(), -h.y(), h.x(), 0;
     wx << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
     J.block<3, 3>(Idx::omega, Idx::omega) += I_inv_ * (hx - wx * I_);
-  }
-
-  //! LROE feedback acceleration (16) [m/s^2], H frame.
-  Eigen::Vector3d feedback(double t, const State& y) const {
-    if (!s_.orbit_control) return Eigen::Vector3d::Zero();
-    const Vector6d X = rv_to_lroe(y.segment<3>(Idx::r), y.segment<3>(Idx::v), n_, t);
-    return lroe_feedback(X, X_r_, n_, t, K_);
   }
 
  private:

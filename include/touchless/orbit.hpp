@@ -30,9 +30,9 @@ inline void lroe_to_rv(const Vector6d& X, double n, double t, Eigen::Vector3d& r
   v_H = {-n * A1 * s - n * A2 * c, -2 * n * A1 * c + 2 * n * A2 * s - 1.5 * n * xo, -n * B1 * s - n * B2 * c};
 }
 
-//! Inverse of eq (12) (MODEL.md §4): (r_H, v_H) at time t -> LROE.
-inline Vector6d rv_to_lroe(const Eigen::Vector3d& r, const Eigen::Vector3d& v, double n, double t) {
-  const double c = std::cos(n * t), s = std::sin(n * t);
+//! Inverse of eq (12) (MODEL.md §4) with c = cos(nt), s = sin(nt) given.
+inline Vector6d rv_to_lroe(const Eigen::Vector3d& r, const Eigen::Vector3d& v, double n, double c, double s,
+                           double t) {
   const double xo = 4 * r.x() + 2 * v.y() / n;
   const double A1 = c * (r.x() - xo) - s * v.x() / n;
   const double A2 = -s * (r.x() - xo) - c * v.x() / n;
@@ -44,9 +44,13 @@ inline Vector6d rv_to_lroe(const Eigen::Vector3d& r, const Eigen::Vector3d& v, d
   return X;
 }
 
-//! Eq (14): X_dot = B(t) a_H, B = dX/dv of the inverse map (includes the 1/n factor).
-inline Matrix63d lroe_B(double n, double t) {
-  const double c = std::cos(n * t), s = std::sin(n * t);
+//! Inverse of eq (12) (MODEL.md §4): (r_H, v_H) at time t -> LROE.
+inline Vector6d rv_to_lroe(const Eigen::Vector3d& r, const Eigen::Vector3d& v, double n, double t) {
+  return rv_to_lroe(r, v, n, std::cos(n * t), std::sin(n * t), t);
+}
+
+//! Eq (14) with c = cos(nt), s = sin(nt) given.
+inline Matrix63d lroe_B(double n, double c, double s, double t) {
   Matrix63d B;
   B << -s, -2 * c, 0,  //
       -c, 2 * s, 0,    //
@@ -57,6 +61,9 @@ inline Matrix63d lroe_B(double n, double t) {
   return B / n;
 }
 
+//! Eq (14): X_dot = B(t) a_H, B = dX/dv of the inverse map (includes the 1/n factor).
+inline Matrix63d lroe_B(double n, double t) { return lroe_B(n, std::cos(n * t), std::sin(n * t), t); }
+
 //! dX/dr of the inverse map (the position Jacobian; with lroe_B it linearises X(r, v)).
 inline Matrix63d lroe_dX_dr(double n, double t) {
   const double c = std::cos(n * t), s = std::sin(n * t);
@@ -65,7 +72,7 @@ inline Matrix63d lroe_dX_dr(double n, double t) {
   D << -3 * c, 0, 0,  //
       3 * s, 0, 0,    //
       4, 0, 0,        //
-      2 * s * (-3 * c) + 2 * c * (3 * s) + 6 * n * t, 1, 0,  //
+      6 * n * t, 1, 0,  // 2s(-3c) + 2c(3s) + 1.5nt*4
       0, 0, c,        //
       0, 0, -s;
   return D;

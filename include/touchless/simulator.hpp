@@ -23,12 +23,15 @@ struct RunStats {
   long err_test_fails = 0;
   long nonlin_conv_fails = 0;
   long root_evals = 0;        //!< switching-function evaluations by the root finder
-  long restarts = 0;          //!< integrator re-initialisations (at switches)
+  long restarts = 0;          //!< restarts at switches (ERK resets, or CVODE re-inits)
+  long cvode_reinits = 0;     //!< CVODE re-initialisations (switch restarts and hand-overs)
+  long erk_steps = 0;         //!< of the steps, those taken by the one-step ERK method
+  long handovers = 0;         //!< ERK -> CVODE hand-overs after a long quiet segment
   long switches = 0;          //!< potential sign changes
   long dwell_holds = 0;       //!< switches deferred by the minimum dwell
   double wall_s = 0;          //!< [s] wall time of the run
   double restart_wall_s = 0;  //!< [s] wall time spent in re-initialisations
-  std::string integrator;     //!< "cvode-bdf"
+  std::string integrator;     //!< "cvode-bdf" or "cvode-bdf+erk"
 };
 
 //! Time histories on the output grid (MODEL.md §3-§4) and run statistics.

@@ -1,0 +1,74 @@
+// Runs a preset and prints throughput and the integrator breakdown.
+//
+//   build/benchmarks/touchless_run_preset fig8 [--hours 240] [--truth-spheres 3]
+//       [--control-spheres 3] [--sampled DT] [--dwell S] [--rtol R] [--repeat K]
+// Prints, per run: simulated hours per wall second, steps, RHS evaluations, restarts,
+// switches, and the cost of restarts (re-initialisation wall time, and the extra steps
+// relative to the same run without electrostatics).
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "touchless/simulator.hpp"
+
+using namespace touchless;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s PRESET [--hours H] [--truth-spheres N] [--control-spheres N] "
+                         "[--sampled DT] [--dwell S] [--rtol R] [--repeat K]\n", argv[0]);
+    return 2;
+  }
+  try {
+    Scenario s = preset(argv[1]);
+    int repeat = 3;
+    for (int i = 2; i + 1 < argc; i += 2) {
+      const std::string k = argv[i];
+      const double v = std::atof(argv[i + 1]);
+      if (k == "--hours") s.hours = v;
+      else if (k == "--truth-spheres") s.truth_spheres = int(v);
+      else if (k == "--control-spheres") s.control_spheres = int(v);
+      else if (k == "--sampled") s.timing = ControlTiming::Sampled, s.control_period_s = v;
+      else if (k == "--dwell") s.dwell_s = v;
+      else if (k == "--rtol") s.rtol = v;
+      else if (k == "--repeat") repeat = std::max(1, int(v));
+      else throw InvalidInput("argument", k, "unknown option");
+    }
+    s.X_r_m = resolve_reference_orbit(s);  // the optimizer is not part of the timing
+    s.orbit = OrbitKind::Custom;
+    Scenario quiet = s;
+    quiet.potentials_on = false;
+    const Result base = simulate(quiet);
+    std::vector<double> walls;
+    Result r;
+    for (int k = 0; k < repeat; ++k) {
+      r = simulate(s);
+      walls.push_back(r.stats.wall_s);
+    }
+    std::sort(walls.begin(), walls.end());
+    const double wall = walls[walls.size() / 2];
+    const RunStats& st = r.stats;
+    const double per_step = wall / double(st.steps);
+    const double extra_steps = double(st.steps - base.stats.steps) / std::max(1L, st.restarts);
+    std::printf("%s: %.0f h, truth %d / control %d spheres, %s control\n", s.name.c_str(), s.hours, s.truth_spheres,
+                s.control_spheres, s.timing == ControlTiming::Continuous ? "continuous" : "sampled");
+    std::printf("  wall (median of %d)     %.3f s   -> %.1f simulated h per wall s\n", repeat, wall, s.hours / wall);
+    std::printf("  steps %ld, RHS evals %ld, Jacobians %ld, Newton iters %ld, error-test fails %ld\n", st.steps,
+                st.rhs_evals, st.jac_evals, st.nonlin_iters, st.err_test_fails);
+    std::printf("  switches %ld (dwell-deferred %ld), restarts %ld, root-function evals %ld\n", st.switches,
+                st.dwell_holds, st.restarts, st.root_evals);
+    std::printf("  without electrostatics: %ld steps, %.3f s\n", base.stats.steps, base.stats.wall_s);
+    std::printf("  per restart: re-init %.2f us, %.1f extra steps (~%.1f us)\n",
+                1e6 * st.restart_wall_s / std::max(1L, st.restarts), extra_steps, 1e6 * extra_steps * per_step);
+    std::printf("  T: %.4e J -> %.4e J (ratio %.3e), final |omega| %.4f deg/s, dV %.4f m/s\n", r.T_J[0],
+                r.T_J[r.size() - 1], r.T_J[r.size() - 1] / r.T_J[0], r.omega_BN_B.row(r.size() - 1).norm() / kDeg,
+                r.dV_m_s[r.size() - 1]);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
