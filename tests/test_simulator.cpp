@@ -126,7 +126,7 @@ TEST_CASE("LROE control with feed-forward holds the servicer within 1% of 17.5 m
   INFO("largest deviation from the reference " << worst << " m");
   CHECK(worst < 0.01 * 17.5);
   CHECK(worst > 0);
-  CHECK(max_reference_deviation(simulate(lead_follower(24))) == 0.0);  // exact cancellation
+  CHECK(max_reference_deviation(simulate(lead_follower(24))) < 1e-6);  // cancellation up to rounding
 }
 
 TEST_CASE("LROE feedback alone (feed-forward off) holds the 1% box over the first 12 h", "[simulator]") {
