@@ -22,3 +22,15 @@ endfunction()
 touchless_add_benchmark(bench_msm bench_msm.cpp bench_msm_inline.cpp)
 # Templates instantiated (and inlinable) in this file instead of taken from src/msm.cpp.
 set_source_files_properties(bench_msm_inline.cpp PROPERTIES COMPILE_DEFINITIONS TOUCHLESS_NO_EXTERN_TEMPLATES)
+
+touchless_add_benchmark(bench_scenario bench_scenario.cpp)
+
+# Not a Google Benchmark: a preset runner that prints throughput and the integrator breakdown.
+add_executable(touchless_run_preset run_preset.cpp)
+target_link_libraries(touchless_run_preset PRIVATE touchless::touchless)
+add_test(NAME touchless_run_preset_smoke COMMAND touchless_run_preset fig8 --hours 2 --repeat 1)
+
+# Not a Google Benchmark: the paper presets and the MODEL.md §7 claims, with numbers.
+add_executable(touchless_paper_report paper_report.cpp)
+target_link_libraries(touchless_paper_report PRIVATE touchless::touchless)
+add_test(NAME touchless_paper_report_smoke COMMAND touchless_paper_report --hours 1)
