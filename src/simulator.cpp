@@ -111,6 +111,7 @@ class CvodeBackend final : public Integrator {
   CvodeBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots)
       : y_(N_VNew_Serial(14, ctx_.ctx)), roots_(roots) {
     as_state(y_) = y0;
+    N_VEnableFusedOps_Serial(y_, SUNTRUE);  // one pass per fused vector operation (clones inherit it)
     mem_ = CVodeCreate(CV_BDF, ctx_.ctx);
     if (!mem_) throw NumericalError("CVodeCreate failed");
     check(CVodeInit(mem_, cb_full, 0.0, y_), "CVodeInit");
@@ -205,6 +206,7 @@ class ErkBackend final : public Integrator {
   ErkBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots)
       : y_(N_VNew_Serial(14, ctx_.ctx)), roots_(roots) {
     as_state(y_) = y0;
+    N_VEnableFusedOps_Serial(y_, SUNTRUE);
     mem_ = ERKStepCreate(cb_full, 0.0, y_, ctx_.ctx);
     if (!mem_) throw NumericalError("ERKStepCreate failed");
     atol_ = N_VNew_Serial(14, ctx_.ctx);

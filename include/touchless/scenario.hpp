@@ -61,7 +61,9 @@ struct Scenario {
   RelativeMotion relative_motion = RelativeMotion::Orbit;
   double mean_motion_rad_s = kMeanMotionGEO;
   OrbitKind orbit = OrbitKind::Optimized;
-  Vector6d X_r_m = (Vector6d() << 0, 0, 0, 17.5, 0, 0).finished();  //!< used for Custom / LeadFollower
+  //! [m] reference LROE for OrbitKind::Custom. LeadFollower is (0, 0, 0, r*, 0, 0) with
+  //! r* = optimizer.r_star_m; Optimized comes from the optimizer (MODEL.md §4, §6).
+  Vector6d X_r_m = (Vector6d() << 0, 0, 0, 17.5, 0, 0).finished();
   double lroe_gain_scale = 1e4;   //!< K = n * scale * diag(1, 1, 30, 1, 1, 1), eq (17)
   bool feedforward = true;        //!< cancel the control-model electrostatic acceleration
   bool orbit_control = true;      //!< LROE feedback on

@@ -1,0 +1,103 @@
+// Multi-Sphere Method electrostatics (MODEL.md §2, paper eqs 1-4): one servicer sphere and
+// a target sphere set, all positions in the target body frame B relative to the target CM.
+#include "bindings.hpp"
+#include "touchless/msm.hpp"
+
+namespace touchless::python {
+
+namespace {
+
+using Interaction = MsmInteraction<Eigen::Dynamic, 1>;
+using Evaluation = MsmResult<Eigen::Dynamic, 1>;
+using RowsX3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+Interaction make_interaction(const Eigen::VectorXd& radii, const RowsX3& positions_B, double servicer_radius,
+                             double k_c, double rcond_min) {
+  if (positions_B.rows() != radii.size())
+    throw py::value_error("target_positions_B has " + std::to_string(positions_B.rows()) +
+                          " rows: must equal the number of target radii (" + std::to_string(radii.size()) + ")");
+  const SphereSet<Eigen::Dynamic> target(radii, positions_B.transpose(), "target");
+  const SphereSet<1> servicer(VectorN<1>::Constant(servicer_radius), Positions<1>::Zero(), "servicer");
+  return Interaction(target, servicer, k_c, rcond_min);
+}
+
+}  // namespace
+
+void bind_msm(py::module_& m) {
+  py::class_<Evaluation>(m, "MsmResult",
+                         "One MSM evaluation (MODEL.md §2). Frame B; torques about the target CM.")
+      .def_property_readonly(
+          "charges",
+          [](const Evaluation& r) {
+            Eigen::VectorXd q(r.q_S.size() + r.q_T.size());
+            q << r.q_S, r.q_T;
+            return q;
+          },
+          "[C] sphere charges solving k_c S q = phi (eqs 1-2), servicer first, shape (1 + n,)")
+      .def_property_readonly(
+          "q_S", [](const Evaluation& r) { return Eigen::VectorXd(r.q_S); }, "[C] servicer sphere charge, shape (1,)")
+      .def_property_readonly(
+          "q_T", [](const Evaluation& r) { return Eigen::VectorXd(r.q_T); }, "[C] target sphere charges, shape (n,)")
+      .def_property_readonly(
+          "force_target_B", [](const Evaluation& r) { return Eigen::Vector3d(r.F_T_B); },
+          "[N] electrostatic force on the target, eq (4a)")
+      .def_property_readonly(
+          "torque_target_B", [](const Evaluation& r) { return Eigen::Vector3d(r.L_T_B); },
+          "[N m] electrostatic torque on the target about its CM, eq (4b)")
+      .def_property_readonly(
+          "force_servicer_B", [](const Evaluation& r) { return Eigen::Vector3d(r.F_S_B); },
+          "[N] force on the servicer, -force_target_B (MODEL.md §2)")
+      .def_property_readonly(
+          "L_SS", [](const Evaluation& r) { return Eigen::Vector3d(r.L_SS_B); },
+          "[N m/V^2] torque coefficient of phi_S^2 (MODEL.md §2 decomposition)")
+      .def_property_readonly(
+          "L_ST", [](const Evaluation& r) { return Eigen::Vector3d(r.L_ST_B); },
+          "[N m/V^2] torque coefficient of phi_S phi_T: the switching direction of eq (11)")
+      .def_property_readonly(
+          "L_TT", [](const Evaluation& r) { return Eigen::Vector3d(r.L_TT_B); },
+          "[N m/V^2] torque coefficient of phi_T^2")
+      .def_property_readonly(
+          "F_SS", [](const Evaluation& r) { return Eigen::Vector3d(r.F_SS_B); },
+          "[N/V^2] target force coefficient of phi_S^2")
+      .def_property_readonly(
+          "F_ST", [](const Evaluation& r) { return Eigen::Vector3d(r.F_ST_B); },
+          "[N/V^2] target force coefficient of phi_S phi_T")
+      .def_property_readonly(
+          "F_TT", [](const Evaluation& r) { return Eigen::Vector3d(r.F_TT_B); },
+          "[N/V^2] target force coefficient of phi_T^2")
+      .def_readonly("pivot_ratio", &Evaluation::pivot_ratio,
+                    "smallest Schur pivot / diagonal of the elastance elimination (condition guard)")
+      .def("torque", &Evaluation::torque, py::arg("phi_S"), py::arg("phi_T"),
+           "[N m] L(phi_S, phi_T) = phi_S^2 L_SS + phi_S phi_T L_ST + phi_T^2 L_TT (MODEL.md §2)")
+      .def("force_target", &Evaluation::force_target, py::arg("phi_S"), py::arg("phi_T"),
+           "[N] target force for other potentials, from the same decomposition");
+
+  py::class_<Interaction>(m, "MsmInteraction",
+                          "Electrostatic interaction of one servicer sphere with a target sphere set\n"
+                          "(MODEL.md §2, eqs 1-4). Construction validates the spheres and factors the\n"
+                          "constant target block of the elastance (checked Cholesky).")
+      .def(py::init(&make_interaction), py::arg("target_radii"), py::arg("target_positions_B"),
+           py::arg("servicer_radius") = 2.0, py::arg("k_c") = kCoulomb, py::arg("rcond_min") = kRcondMin,
+           "target_radii [m] shape (n,); target_positions_B [m] shape (n, 3), relative to the\n"
+           "target CM; servicer_radius [m]; k_c [N m^2/C^2]; rcond_min: smallest accepted\n"
+           "reciprocal condition estimate.")
+      .def("evaluate", py::overload_cast<const Eigen::Vector3d&, double, double>(&Interaction::evaluate, py::const_),
+           py::arg("servicer_position_B"), py::arg("phi_S"), py::arg("phi_T"),
+           "Charges, forces and torque with the servicer centre at servicer_position_B [m] (from\n"
+           "the target CM, in B) and potentials phi_S, phi_T [V]. ValueError on overlap or\n"
+           "non-finite input, RuntimeError if the elastance is ill-conditioned.")
+      .def("elastance", &Interaction::elastance, py::arg("servicer_position_B"),
+           "[1/m] full elastance S of eq (3), servicer sphere first")
+      .def_property_readonly(
+          "target_radii", [](const Interaction& i) { return Eigen::VectorXd(i.target().radius()); }, "[m]")
+      .def_property_readonly(
+          "target_positions_B", [](const Interaction& i) { return RowsX3(i.target().r_B().transpose()); },
+          "[m] shape (n, 3)")
+      .def_property_readonly(
+          "servicer_radius", [](const Interaction& i) { return i.servicer().radius()[0]; }, "[m]")
+      .def_property_readonly("k_c", &Interaction::k_c, "[N m^2/C^2]")
+      .def_property_readonly("rcond_target", &Interaction::rcond_target,
+                             "reciprocal condition estimate of the target block S_TT");
+}
+
+}  // namespace touchless::python

@@ -1,0 +1,66 @@
+"""touchless: touchless electrostatic detumble of a box-and-panel GEO target.
+
+The C++ engine (``touchless._core``) with a Python layer: scenarios from presets, keyword
+overrides or TOML files; runs with a progress bar; results as numpy arrays, saved to HDF5
+or CSV; the paper's figures; a command line (``touchless --help``). The model is
+MODEL.md; equation numbers are the paper's.
+
+    >>> import touchless
+    >>> s = touchless.scenario("fig8", orbit="lead-follower", hours=2)
+    >>> r = touchless.run(s, progress=False)
+    >>> r.T[-1] < r.T[0]
+    True
+"""
+
+from ._core import (
+    MassProperties,
+    MsmInteraction,
+    MsmResult,
+    OrbitOptimizerSettings,
+    OrbitOptimum,
+    Scenario,
+    SimulationError,
+    __version__,
+    box_and_panel,
+    msm_model,
+    orbit_reward,
+    preset,
+    resolve_reference_orbit,
+    simulate,
+)
+from .physics import msm_interaction, optimize_orbit
+from .result import Result, load, run
+from .scenarios import load_scenario, optimizer_settings, presets, scenario
+
+#: [N m^2/C^2] the paper's Coulomb constant (MODEL.md §2).
+K_COULOMB: float = 8.99e9
+#: [rad/s] GEO mean motion (MODEL.md §1).
+MEAN_MOTION_GEO: float = 7.2921159e-5
+
+__all__ = [
+    "K_COULOMB",
+    "MEAN_MOTION_GEO",
+    "MassProperties",
+    "MsmInteraction",
+    "MsmResult",
+    "OrbitOptimizerSettings",
+    "OrbitOptimum",
+    "Result",
+    "Scenario",
+    "SimulationError",
+    "__version__",
+    "box_and_panel",
+    "load",
+    "load_scenario",
+    "msm_interaction",
+    "msm_model",
+    "optimize_orbit",
+    "optimizer_settings",
+    "orbit_reward",
+    "preset",
+    "presets",
+    "resolve_reference_orbit",
+    "run",
+    "scenario",
+    "simulate",
+]

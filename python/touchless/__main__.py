@@ -1,0 +1,7 @@
+"""``python -m touchless``: the command line of touchless.cli."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

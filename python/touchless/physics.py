@@ -1,0 +1,140 @@
+"""Python-shaped entry points to the physics: the MSM interaction (MODEL.md §2, eqs 1-4)
+and the relative-orbit optimizer (MODEL.md §6, eq 18), with argument checks that name
+the argument (TypeError for a wrong kind of value, ValueError for a wrong shape or range).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._core import MsmResult, OrbitOptimum, Scenario
+
+__all__ = ["msm_interaction", "optimize_orbit"]
+
+
+def _real(name: str, value: Any) -> float:
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: expected a real number, got {type(value).__name__} {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} = {v!r}: must be finite")
+    return v
+
+
+def _positive(name: str, value: Any) -> float:
+    v = _real(name, value)
+    if not v > 0:
+        raise ValueError(f"{name} = {v!r}: must be > 0")
+    return v
+
+
+def _real_array(name: str, value: Any, shape: tuple[int | None, ...]) -> np.ndarray:
+    """value as a float64 array of the given shape (None: any length)."""
+    if isinstance(value, str | bytes):
+        raise TypeError(f"{name}: expected an array of numbers, got {type(value).__name__} {value!r}")
+    try:
+        a = np.asarray(value)
+    except ValueError as e:  # ragged nested sequences
+        raise ValueError(f"{name}: not a rectangular array of numbers ({e})") from None
+    if a.dtype.kind not in "iuf":
+        raise TypeError(f"{name}: expected real numbers, got an array of dtype {a.dtype}")
+    want = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+    if a.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, a.shape, strict=True)):
+        raise ValueError(f"{name}: expected shape {want}, got {a.shape}")
+    a = a.astype(np.float64)
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} = {a.tolist()!r}: values must be finite")
+    return a
+
+
+def msm_interaction(
+    target_radii: Any,
+    target_positions_B: Any,
+    servicer_position_B: Any,
+    servicer_radius: float = 2.0,
+    phi_S: float = 20e3,
+    phi_T: float = -20e3,
+    k_c: float = _core.k_coulomb,
+) -> MsmResult:
+    """MSM charges, forces and torque for one servicer sphere and a target sphere set
+    (MODEL.md §2, eqs 1-4).
+
+    target_radii [m] shape (n,); target_positions_B [m] shape (n, 3) and
+    servicer_position_B [m] shape (3,), in the target body frame B relative to the target
+    CM (e.g. from :func:`touchless.msm_model`); servicer_radius [m]; potentials phi_S,
+    phi_T [V]; k_c [N m^2/C^2]. The result has ``charges`` [C] (servicer first),
+    ``force_target_B`` [N], ``torque_target_B`` [N m] about the CM (eq 4b),
+    ``force_servicer_B`` [N] and the decomposition ``L_SS``, ``L_ST``, ``L_TT``.
+    Overlapping spheres raise ValueError.
+    """
+    radii = _real_array("target_radii", target_radii, (None,))
+    if radii.size == 0:
+        raise ValueError("target_radii: need at least one sphere")
+    for i, r in enumerate(radii.tolist()):
+        if not r > 0:
+            raise ValueError(f"target_radii[{i}] = {r!r}: must be > 0")
+    positions = _real_array("target_positions_B", target_positions_B, (radii.size, 3))
+    servicer = _real_array("servicer_position_B", servicer_position_B, (3,))
+    radius = _positive("servicer_radius", servicer_radius)
+    phi_s, phi_t = _real("phi_S", phi_S), _real("phi_T", phi_T)
+    kc = _positive("k_c", k_c)
+    interaction = _core.MsmInteraction(radii, positions, radius, kc)
+    try:
+        return interaction.evaluate(servicer, phi_s, phi_t)
+    except ValueError as e:
+        if getattr(e, "field", None) == "r_ST_B":  # the engine's name for this argument
+            raise ValueError(str(e).replace("r_ST_B", "servicer_position_B", 1)) from None
+        raise
+
+
+def optimize_orbit(
+    omega0_BN_B: Any,
+    offset_mass: str = "bus",
+    r_star: float = 17.5,
+    *,
+    quat0_BN: Any = (1.0, 0.0, 0.0, 0.0),
+    mean_motion: float = _core.mean_motion_geo,
+    upper_bound: float = 100.0,
+    samples: int = 50,
+    starts: int = 16,
+    seed: int = 1,
+    xtol_rel: float = 1e-10,
+    max_evals: int = 20000,
+) -> OrbitOptimum:
+    """The optimized reference orbit of MODEL.md §6 (eq 18 as a reward to maximise subject
+    to |r_i| >= r*) for a target tumbling at omega0_BN_B [rad/s] (a Scenario is also
+    accepted: its rates, attitude, inertia and optimizer settings are used).
+
+    offset_mass 'bus' (inertia eq 5) or 'x-edge' (eq 6) fixes the inertia and so the
+    momentum H_N = [NB] I omega0 whose direction the reward uses; r_star [m] is the
+    minimum separation. Returns an object with X_r [m] (eq 13), J and min_separation [m].
+    """
+    if isinstance(omega0_BN_B, Scenario):
+        s = omega0_BN_B
+        s.validate()
+    else:
+        omega = _real_array("omega0_BN_B", omega0_BN_B, (3,))
+        settings = {
+            "r_star_m": _positive("r_star", r_star),
+            "upper_bound_m": _positive("upper_bound", upper_bound),
+            "samples": samples,
+            "starts": starts,
+            "seed": seed,
+            "xtol_rel": xtol_rel,
+            "max_evals": max_evals,
+        }
+        s = Scenario.from_dict(
+            {
+                "omega0_BN_B_rad_s": omega.tolist(),
+                "offset_mass": offset_mass,
+                "quat0_BN": _real_array("quat0_BN", quat0_BN, (4,)).tolist(),
+                "mean_motion_rad_s": _positive("mean_motion", mean_motion),
+                "optimizer": settings,
+            }
+        )
+    return _core.optimize_orbit(s.initial_momentum_N(), s.mean_motion_rad_s, s.optimizer)

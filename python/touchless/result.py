@@ -1,0 +1,276 @@
+"""Runs and their results: :func:`run`, :class:`Result`, HDF5 and CSV files."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from . import _core
+from ._core import Scenario, SimulationError
+
+__all__ = ["Result", "load", "run"]
+
+#: Array fields of a Result: name -> (units, description).
+ARRAYS: dict[str, tuple[str, str]] = {
+    "t": ("s", "output time"),
+    "omega_BN_B": ("rad/s", "body rate omega_B/N in B components"),
+    "quat_BN": ("1", "Euler parameters beta_BN, scalar first"),
+    "H_N": ("N m s", "inertial angular momentum [NB] I omega"),
+    "T": ("J", "rotational kinetic energy 1/2 omega^T I omega (eq 9)"),
+    "r_H": ("m", "servicer position relative to the target CM, Hill frame"),
+    "v_H": ("m/s", "servicer velocity relative to the target CM, Hill frame"),
+    "phi_S": ("V", "servicer potential (held value)"),
+    "dV": ("m/s", "accumulated thrust Delta-V"),
+    "X": ("m", "osculating LROE [A1, A2, x_off, y_off, B1, B2] (eq 13)"),
+    "X_r": ("m", "reference LROE (eq 13)"),
+}
+
+_FORMAT = "touchless.Result"
+_FORMAT_VERSION = 1
+
+ProgressCallback = Callable[[float, float], Any]
+
+
+@dataclass(eq=False)
+class Result:
+    """Time histories of one run on the output grid (MODEL.md §3-§4).
+
+    Arrays (numpy, one row per output sample): t [s], omega_BN_B [rad/s] (n, 3), quat_BN
+    (n, 4), H_N [N m s] (n, 3), T [J], r_H [m] (n, 3), v_H [m/s] (n, 3), phi_S [V],
+    dV [m/s], X [m] (n, 6) and the reference X_r [m] (6,). ``completed`` is False for a
+    partial result (``error`` says why); ``stats`` holds the integrator statistics.
+    """
+
+    scenario: Scenario
+    t: np.ndarray
+    omega_BN_B: np.ndarray
+    quat_BN: np.ndarray
+    H_N: np.ndarray
+    T: np.ndarray
+    r_H: np.ndarray
+    v_H: np.ndarray
+    phi_S: np.ndarray
+    dV: np.ndarray
+    X: np.ndarray
+    X_r: np.ndarray
+    completed: bool = False
+    error: str = ""
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    array_fields: ClassVar[tuple[str, ...]] = tuple(ARRAYS)
+
+    @classmethod
+    def from_core(cls, r: _core.Result) -> Result:
+        """Copies a ``touchless._core.Result`` into numpy arrays."""
+        return cls(
+            scenario=r.scenario,
+            completed=bool(r.completed),
+            error=str(r.error),
+            stats=dict(r.stats),
+            **{name: np.asarray(getattr(r, name)) for name in ARRAYS},
+        )
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def name(self) -> str:
+        return self.scenario.name
+
+    @property
+    def hours(self) -> np.ndarray:
+        """[h] output times."""
+        return self.t / 3600.0
+
+    @property
+    def omega_deg_s(self) -> np.ndarray:
+        """[deg/s] body rates omega_BN_B."""
+        return np.asarray(np.degrees(self.omega_BN_B))
+
+    def __repr__(self) -> str:
+        state = "completed" if self.completed else f"partial: {self.error}"
+        if len(self) == 0:
+            return f"Result({self.name!r}, 0 samples, {state})"
+        return (
+            f"Result({self.name!r}, {len(self)} samples, {self.hours[0]:g}-{self.hours[-1]:g} h, {state}, "
+            f"T {self.T[0]:.4g} -> {self.T[-1]:.4g} J, dV {self.dV[-1]:.4g} m/s)"
+        )
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Writes the result to HDF5: one dataset per array with attributes ``units`` and
+        ``description``; the scenario as the JSON attribute ``scenario_json`` (exact) and,
+        for reading by eye, as attributes of the group ``scenario``; the statistics as
+        attributes of the group ``stats``; ``completed`` and ``error`` as root attributes.
+        :func:`load` reads it back bit for bit."""
+        import h5py
+
+        path = Path(path)
+        with h5py.File(path, "w") as f:
+            f.attrs["format"] = _FORMAT
+            f.attrs["format_version"] = _FORMAT_VERSION
+            f.attrs["touchless_version"] = _core.__version__
+            f.attrs["name"] = self.name
+            f.attrs["completed"] = bool(self.completed)
+            f.attrs["error"] = self.error
+            scenario = self.scenario.to_dict()
+            f.attrs["scenario_json"] = json.dumps(scenario)
+            for name, (units, description) in ARRAYS.items():
+                ds = f.create_dataset(name, data=np.asarray(getattr(self, name), dtype=np.float64))
+                ds.attrs["units"] = units
+                ds.attrs["description"] = description
+            stats = f.create_group("stats")
+            for key, value in self.stats.items():
+                stats.attrs[key] = value
+            group = f.create_group("scenario")
+            for key, value in _flatten(scenario):
+                if value is not None:
+                    group.attrs[key] = value
+        return path
+
+    def to_csv(self, path: str | os.PathLike[str]) -> Path:
+        """Writes the time histories as CSV, one row per sample, a header row naming each
+        column with its units; values with 17 significant digits (exact)."""
+        columns: list[str] = []
+        blocks: list[np.ndarray] = []
+        suffixes = {
+            "omega_BN_B": ("x", "y", "z"),
+            "quat_BN": ("0", "1", "2", "3"),
+            "H_N": ("x", "y", "z"),
+            "r_H": ("x", "y", "z"),
+            "v_H": ("x", "y", "z"),
+            "X": ("A1", "A2", "x_off", "y_off", "B1", "B2"),
+        }
+        for name, (units, _) in ARRAYS.items():
+            if name == "X_r":
+                continue
+            a = np.asarray(getattr(self, name), dtype=np.float64)
+            unit = "" if units == "1" else f" [{units}]"
+            if a.ndim == 1:
+                columns.append(name + unit)
+                blocks.append(a[:, None])
+            else:
+                columns += [f"{name}_{s}{unit}" for s in suffixes[name]]
+                blocks.append(a)
+        path = Path(path)
+        data = np.hstack(blocks) if blocks else np.empty((0, 0))
+        np.savetxt(path, data, delimiter=",", header=",".join(columns), comments="", fmt="%.17g")
+        return path
+
+
+def _flatten(d: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    out: list[tuple[str, Any]] = []
+    for key, value in d.items():
+        if isinstance(value, dict):
+            out += _flatten(value, f"{prefix}{key}.")
+        else:
+            out.append((prefix + key, value))
+    return out
+
+
+def _python_value(v: Any) -> Any:
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def load(path: str | os.PathLike[str]) -> Result:
+    """Reads a result written by :meth:`Result.save`."""
+    import h5py
+
+    path = Path(path)
+    with h5py.File(path, "r") as f:
+        if _python_value(f.attrs.get("format")) != _FORMAT:
+            raise ValueError(f"{path}: not a touchless result file (attribute format != {_FORMAT!r})")
+        version = _python_value(f.attrs.get("format_version"))
+        if version != _FORMAT_VERSION:
+            raise ValueError(f"{path}: format_version = {version!r}: this touchless reads {_FORMAT_VERSION}")
+        scenario = Scenario.from_dict(json.loads(_python_value(f.attrs["scenario_json"])))
+        arrays = {name: f[name][()] for name in ARRAYS}
+        stats = {key: _python_value(value) for key, value in f["stats"].attrs.items()}
+        return Result(
+            scenario=scenario,
+            completed=bool(f.attrs["completed"]),
+            error=str(_python_value(f.attrs["error"])),
+            stats=stats,
+            **arrays,
+        )
+
+
+class _Progress:
+    """The progress function handed to the engine: a tqdm bar over simulated hours and/or
+    a user callback. Called with the GIL held (bindings/simulate.cpp)."""
+
+    def __init__(self, progress: bool | str | ProgressCallback | None, scenario: Scenario) -> None:
+        self.callback: ProgressCallback | None = progress if callable(progress) else None
+        self.bar = None
+        if progress is True or progress in ("force", "always"):
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(
+                total=float(scenario.hours),
+                unit="h",
+                desc=scenario.name,
+                # True: only on a terminal (no bar in CI logs) and only for runs over ~2 s.
+                disable=None if progress is True else False,
+                delay=2.0 if progress is True else 0.0,
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.0f} h [{elapsed}<{remaining}]",
+            )
+        elif not (progress is None or progress is False or self.callback is not None):
+            raise ValueError(f"progress = {progress!r}: expected True, False, 'force' or a callable (t_s, t_final_s)")
+
+    def __call__(self, t_s: float, t_final_s: float) -> Any:
+        if self.bar is not None:
+            self.bar.update(t_s / 3600.0 - self.bar.n)
+        if self.callback is not None:
+            return self.callback(t_s, t_final_s)
+        return None
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run(
+    scenario: Scenario | str | None = None,
+    progress: bool | str | ProgressCallback | None = True,
+    **overrides: Any,
+) -> Result:
+    """Runs a scenario (a Scenario, or a preset name with keyword overrides as for
+    :func:`touchless.scenario`) and returns its :class:`Result`.
+
+    progress: True shows a tqdm bar over simulated hours on a terminal for runs longer than
+    ~2 s (never in a non-interactive log); 'force' always shows it; False shows nothing; a
+    callable ``f(t_s, t_final_s)`` is called about every 0.1 s and may return False to
+    cancel, in which case the partial result is returned with ``completed`` False.
+
+    The GIL is released while the engine runs. Ctrl-C (KeyboardInterrupt) or an exception
+    raised by the callback stops the run cleanly and propagates with the partial Result
+    attached as its attribute ``partial``; a failed run raises touchless.SimulationError,
+    whose ``partial`` is likewise a Result. Bad parameters raise ValueError.
+    """
+    from .scenarios import scenario as make_scenario
+
+    if not isinstance(scenario, Scenario) or overrides:
+        scenario = make_scenario(scenario, **overrides)
+    reporter = _Progress(progress, scenario)
+    try:
+        core = _core.simulate(scenario, reporter if (reporter.bar or reporter.callback) else None)
+    except SimulationError as e:
+        e.partial = Result.from_core(e.partial)
+        raise
+    except BaseException as e:
+        partial = getattr(e, "partial", None)
+        if isinstance(partial, _core.Result):
+            e.partial = Result.from_core(partial)  # type: ignore[attr-defined]
+        raise
+    finally:
+        reporter.close()
+    return Result.from_core(core)

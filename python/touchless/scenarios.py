@@ -1,0 +1,119 @@
+"""Scenarios: presets, keyword overrides and TOML scenario files (MODEL.md §7).
+
+A scenario is a :class:`touchless.Scenario` (the C++ struct, every parameter of MODEL.md
+with its default). Field names carry their units (``hours``, ``phi_T_V``,
+``omega0_BN_B_rad_s``); enums are strings. ``omega0_deg_s`` and ``omega_sat_deg_s`` are
+accepted everywhere in place of the radian fields.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from . import _core
+from ._core import OrbitOptimizerSettings, Scenario
+
+__all__ = ["load_scenario", "presets", "scenario"]
+
+#: Names accepted in place of a stored field (value converted from deg/s).
+ALIASES = {"omega0_deg_s": "omega0_BN_B_rad_s", "omega_sat_deg_s": "omega_sat_rad_s"}
+
+#: One-line descriptions of the paper presets (MODEL.md §7), for ``touchless list``.
+PRESET_DESCRIPTIONS = {
+    "fig6": "Figs 6-7: omega0 (-1.374, 0.5, 1.374) deg/s, optimized orbit, 3-sphere control",
+    "fig6-lf": "Figs 6-7: omega0 (-1.374, 0.5, 1.374) deg/s, lead-follower orbit, 3-sphere control",
+    "fig8": "Figs 8-9: omega0 (0.9, 1.7, -0.6) deg/s, optimized orbit, 3-sphere control",
+    "fig8-lf": "Figs 8-9: omega0 (0.9, 1.7, -0.6) deg/s, lead-follower orbit, 3-sphere control",
+    "fig10": "Figs 10-11: as fig8 with 2-sphere control",
+    "fig12": "Figs 12-13: as fig8 with 1-sphere control",
+    "fig14": "Fig 14: as fig8 with the offset mass at the +x edge (inertia eq 6)",
+}
+
+
+def presets() -> list[str]:
+    """Names of the paper presets (MODEL.md §7)."""
+    return list(_core.preset_names())
+
+
+def _merged(base: Scenario, overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """base.to_dict() with overrides applied: aliases replace their field, a dict for
+    ``optimizer`` is merged into the base settings."""
+    d = base.to_dict()
+    known = (*Scenario.field_names, *ALIASES)
+    for key, value in overrides.items():
+        if key not in known:
+            close = difflib.get_close_matches(key, known, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ValueError(f"{key} = {value!r}: unknown field{hint}; known: {', '.join(known)}")
+        if key in ALIASES and ALIASES[key] not in overrides:
+            d.pop(ALIASES[key], None)
+        if key == "optimizer" and isinstance(value, Mapping):
+            value = {**d["optimizer"], **value}
+        d[key] = value
+    return d
+
+
+def scenario(name: str | Scenario | None = None, /, **overrides: Any) -> Scenario:
+    """A validated scenario: the preset ``name`` (or a copy of a Scenario, or the defaults
+    for None) with ``overrides`` applied by field name, e.g.
+    ``scenario("fig8", orbit="lead-follower", control_spheres=2, hours=24)``.
+
+    Enums take strings ('lead-follower' | 'optimized' | 'custom', 'continuous' |
+    'sampled', 'hill' | 'inertial', 'orbit' | 'fixed-inertial', offset_mass 'bus' |
+    'x-edge'); ``omega0_deg_s=(wx, wy, wz)`` gives the initial rate in deg/s;
+    ``optimizer={"starts": 4}`` changes optimizer settings. Unknown names and bad values
+    raise ValueError naming the key and the value.
+    """
+    if name is None:
+        base = Scenario()
+    elif isinstance(name, Scenario):
+        base = name
+    elif isinstance(name, str):
+        base = _core.preset(name)
+    else:
+        raise TypeError(f"scenario name must be a preset name, a Scenario or None, not {type(name).__name__}")
+    if not overrides:
+        base = base.copy()
+        base.validate()
+        return base
+    return Scenario.from_dict(_merged(base, overrides))
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Reads a TOML scenario file.
+
+    An optional ``preset = "fig8"`` key gives the starting point (default: the defaults);
+    every other top-level key is a Scenario field (or an alias such as ``omega0_deg_s``);
+    the table ``[optimizer]`` sets optimizer fields. ``name`` defaults to the file's stem.
+    Unknown keys and bad values raise ValueError naming the file, the key and the value.
+    """
+    path = Path(path)
+    try:
+        with path.open("rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{path}: not valid TOML: {e}") from None
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read scenario file: {e.strerror}") from None
+    preset = data.pop("preset", None)
+    if preset is not None and not isinstance(preset, str):
+        raise ValueError(f"{path}: preset = {preset!r}: expected a preset name, one of {', '.join(presets())}")
+    if "optimizer" in data and not isinstance(data["optimizer"], Mapping):
+        raise ValueError(f"{path}: optimizer = {data['optimizer']!r}: expected a table [optimizer]")
+    data.setdefault("name", path.stem)
+    try:
+        base = _core.preset(preset) if preset is not None else Scenario()
+        return Scenario.from_dict(_merged(base, data))
+    except ValueError as e:
+        raise ValueError(f"{path}: {e}") from None
+
+
+def optimizer_settings(**fields: Any) -> OrbitOptimizerSettings:
+    """OrbitOptimizerSettings from keyword fields (r_star_m, upper_bound_m, samples,
+    starts, seed, xtol_rel, max_evals); ValueError for unknown names or bad values."""
+    return OrbitOptimizerSettings.from_dict(fields)

@@ -1,0 +1,118 @@
+"""Results: the numpy arrays of a run, HDF5 save/load (bit-exact), CSV."""
+
+from __future__ import annotations
+
+import csv
+
+import h5py
+import numpy as np
+import pytest
+
+import touchless
+from touchless.result import ARRAYS
+
+SHAPES = {
+    "t": (1,),
+    "omega_BN_B": (3,),
+    "quat_BN": (4,),
+    "H_N": (3,),
+    "T": (1,),
+    "r_H": (3,),
+    "v_H": (3,),
+    "phi_S": (1,),
+    "dV": (1,),
+    "X": (6,),
+}
+STATS = {
+    "steps",
+    "rhs_evals",
+    "jac_evals",
+    "lin_setups",
+    "nonlin_iters",
+    "err_test_fails",
+    "nonlin_conv_fails",
+    "root_evals",
+    "restarts",
+    "switches",
+    "dwell_holds",
+    "wall_s",
+    "restart_wall_s",
+    "integrator",
+}
+
+
+def test_result_arrays(short_result):
+    r = short_result
+    n = len(r)
+    assert n == 121  # 2 h on the 60 s grid, both ends included
+    for name, shape in SHAPES.items():
+        a = getattr(r, name)
+        assert a.dtype == np.float64, name
+        assert a.shape == ((n,) if shape == (1,) else (n, *shape)), name
+    assert r.X_r.tolist() == [0.0, 0.0, 0.0, 17.5, 0.0, 0.0]
+    assert r.completed and r.error == ""
+    assert set(r.stats) >= STATS
+    assert r.t[-1] == 7200.0
+    np.testing.assert_allclose(np.linalg.norm(r.quat_BN, axis=1), 1.0, atol=1e-9)
+    assert r.scenario == touchless.scenario("fig8-lf", hours=2.0)
+    assert r.T[-1] < r.T[0]  # it detumbles
+    assert "completed" in repr(r)
+
+
+def test_hdf5_round_trip_bit_exact(short_result, tmp_path):
+    path = short_result.save(tmp_path / "r.h5")
+    back = touchless.load(path)
+    for name in ARRAYS:
+        a, b = getattr(short_result, name), getattr(back, name)
+        assert np.array_equal(a, b), name
+        assert a.dtype == b.dtype and a.shape == b.shape, name
+    assert back.scenario == short_result.scenario
+    assert back.stats == short_result.stats
+    assert type(back.stats["steps"]) is int and type(back.stats["integrator"]) is str
+    assert (back.completed, back.error) == (short_result.completed, short_result.error)
+
+
+def test_hdf5_layout(short_result, tmp_path):
+    path = short_result.save(tmp_path / "r.h5")
+    with h5py.File(path) as f:
+        assert f.attrs["format"] == "touchless.Result"
+        for name, (units, _) in ARRAYS.items():
+            assert f[name].attrs["units"] == units
+        assert f["omega_BN_B"].attrs["units"] == "rad/s"
+        assert f["scenario"].attrs["orbit"] == "lead-follower"
+        assert f["scenario"].attrs["optimizer.r_star_m"] == 17.5
+        assert f["stats"].attrs["integrator"] == short_result.stats["integrator"]
+        assert bool(f.attrs["completed"])
+
+
+def test_partial_result_round_trip(tmp_path):
+    def stop_after_first(t, tf):
+        return False
+
+    r = touchless.run("fig8-lf", hours=3, progress=stop_after_first)
+    assert not r.completed and r.error.startswith("cancelled")
+    back = touchless.load(r.save(tmp_path / "p.h5"))
+    assert not back.completed and back.error == r.error
+    assert np.array_equal(back.T, r.T)
+
+
+def test_load_rejects_other_files(tmp_path):
+    p = tmp_path / "other.h5"
+    with h5py.File(p, "w") as f:
+        f["x"] = [1, 2]
+    with pytest.raises(ValueError, match="not a touchless result"):
+        touchless.load(p)
+
+
+def test_csv(short_result, tmp_path):
+    path = short_result.to_csv(tmp_path / "r.csv")
+    with path.open() as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    assert header[0] == "t [s]"
+    assert "omega_BN_B_x [rad/s]" in header and "X_y_off [m]" in header and "quat_BN_0" in header
+    assert len(header) == 1 + 3 + 4 + 3 + 1 + 3 + 3 + 1 + 1 + 6
+    assert len(rows) == len(short_result) + 1
+    data = np.array(rows[1:], dtype=float)
+    assert np.array_equal(data[:, 0], short_result.t)
+    assert np.array_equal(data[:, header.index("T [J]")], short_result.T)
