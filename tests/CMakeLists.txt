@@ -18,6 +18,7 @@ touchless_add_test(test_attitude)
 touchless_add_test(test_orbit)
 touchless_add_test(test_control)
 touchless_add_test(test_errors)
+touchless_add_test(test_optimizer)
 touchless_add_test(test_simulator)
 
 # The paper presets are run once and shared by all its cases: one ctest entry, not one per case.
