@@ -6,15 +6,19 @@
 #   build-bench/benchmarks/bench_msm --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 find_package(benchmark REQUIRED)
 
-option(TOUCHLESS_NATIVE "Compile the benchmark executables with -march=native (not portable)" OFF)
+# -march=native for the whole project (library, tests, benchmarks): not portable, OFF by
+# default. It is put on touchless_core, whose usage requirements every target inherits,
+# because Eigen's fixed-size alignment depends on the SIMD level: native and portable
+# objects must not be mixed in one executable.
+option(TOUCHLESS_NATIVE "Build everything with -march=native (not portable; for local benchmarking)" OFF)
+if(TOUCHLESS_NATIVE)
+  target_compile_options(touchless_core INTERFACE -march=native)
+endif()
 
 function(touchless_add_benchmark name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE touchless::touchless benchmark::benchmark)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  if(TOUCHLESS_NATIVE)
-    target_compile_options(${name} PRIVATE -march=native)
-  endif()
   add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0 --benchmark_repetitions=1)
   set_tests_properties(${name}_smoke PROPERTIES LABELS benchmark TIMEOUT 120)
 endfunction()

@@ -38,7 +38,7 @@ SphereSet<N> paper_target(int n_spheres = N) {
 inline const std::array<Eigen::Vector3d, kRing>& ring() {
   static const std::array<Eigen::Vector3d, kRing> r = [] {
     std::array<Eigen::Vector3d, kRing> a;
-    const double golden = M_PI * (3.0 - std::sqrt(5.0));
+    const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));  // golden angle
     for (std::size_t k = 0; k < kRing; ++k) {
       const double z = 1.0 - (2.0 * double(k) + 1.0) / double(kRing);
       const double s = std::sqrt(1.0 - z * z);

@@ -13,8 +13,8 @@
 // Before running, main() checks that every variant agrees with the engine.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 
 #include "bench_baselines.hpp"
 #include "bench_common.hpp"
@@ -107,15 +107,13 @@ void BM_FullLLT_Dynamic(benchmark::State& state) {
 // --- agreement of every variant with the engine --------------------------------------
 double rel(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).norm() / b.norm(); }
 
-template <class R1, class R2>
-double result_diff(const R1& a, const R2& b) {
-  double e = 0;
+template <class R>
+double result_diff(const R& a, const R& b) {
   Eigen::VectorXd qa(1 + a.q_T.size()), qb(1 + b.q_T.size());
   qa << a.q_S, a.q_T;
   qb << b.q_S, b.q_T;
-  e = std::max(e, rel(qa, qb));
-  for (auto m : {&R1::F_T_B, &R1::L_T_B, &R1::L_SS_B, &R1::L_ST_B, &R1::L_TT_B, &R1::F_SS_B, &R1::F_ST_B,
-                 &R1::F_TT_B})
+  double e = rel(qa, qb);
+  for (auto m : {&R::F_T_B, &R::L_T_B, &R::L_SS_B, &R::L_ST_B, &R::L_TT_B, &R::F_SS_B, &R::F_ST_B, &R::F_TT_B})
     e = std::max(e, rel(a.*m, b.*m));
   return e;
 }

@@ -137,10 +137,12 @@ class MsmInteraction {
   double k_c_ = kCoulomb;
   double rcond_min_ = kRcondMin;
   double rcond_TT_ = 0;
+  double inv_k_ = 1.0 / kCoulomb;  // 1 / k_c
   MatTT M_;       // S_TT^-1
   VectorN<NT> w_;  // S_TT^-1 * 1
   MatSS S_SS_;
-  // Per-evaluation scratch. mutable: evaluate() is logically const but not reentrant on
+  // Per-evaluation scratch (a fixed-size target with one servicer sphere keeps it in
+  // registers instead). mutable: evaluate() is logically const but not reentrant on
   // one object from two threads; each Simulator owns its own interactions.
   mutable MatTS C_;   // S_TS coupling block (1/distance)
   mutable MatTS G_;   // M * S_TS
