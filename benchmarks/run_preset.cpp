@@ -1,7 +1,8 @@
 // Runs a preset and prints throughput and the integrator breakdown.
 //
 //   build/benchmarks/touchless_run_preset fig8 [--hours 240] [--truth-spheres 3]
-//       [--control-spheres 3] [--sampled DT] [--dwell S] [--rtol R] [--repeat K]
+//       [--control-spheres 3] [--sampled DT] [--dwell S] [--rtol R] [--erk-handover N] [--repeat K]
+// (--erk-handover 0: restart CVODE itself at every switch, for comparison)
 // Prints, per run: simulated hours per wall second, steps, RHS evaluations, restarts,
 // switches, and the cost of restarts (re-initialisation wall time, and the extra steps
 // relative to the same run without electrostatics).
@@ -19,7 +20,7 @@ using namespace touchless;
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr, "usage: %s PRESET [--hours H] [--truth-spheres N] [--control-spheres N] "
-                         "[--sampled DT] [--dwell S] [--rtol R] [--repeat K]\n", argv[0]);
+                         "[--sampled DT] [--dwell S] [--rtol R] [--erk-handover N] [--repeat K]\n", argv[0]);
     return 2;
   }
   try {
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
       else if (k == "--dwell") s.dwell_s = v;
       else if (k == "--rtol") s.rtol = v;
       else if (k == "--repeat") repeat = std::max(1, int(v));
+      else if (k == "--erk-handover") s.erk_handover_steps = int(v);
       else throw InvalidInput("argument", k, "unknown option");
     }
     s.X_r_m = resolve_reference_orbit(s);  // the optimizer is not part of the timing
