@@ -37,7 +37,8 @@ add_library(touchless::touchless ALIAS touchless)
 target_link_libraries(touchless PUBLIC touchless::core SUNDIALS::cvode_shared SUNDIALS::arkode_shared
                                        SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
                                        SUNDIALS::sunlinsoldense_shared NLopt::nlopt)
-target_compile_options(touchless PRIVATE -Wall -Wextra)
+# No errno from sqrt/exp in the hot path (nothing reads errno); lets sqrt inline.
+target_compile_options(touchless PRIVATE -Wall -Wextra -fno-math-errno)
 
 if(SKBUILD)
   add_subdirectory(bindings)

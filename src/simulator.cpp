@@ -491,7 +491,9 @@ class Simulator final : public Callbacks {
 
 template <int NT, int NC>
 Result run_fixed(const Scenario& s, const Vector6d& X_r, const MassProperties& mp, const ProgressFn& progress) {
-  const Eigen::Vector3d cm_ctrl = mp.cm_B_m;  // control spheres are placed on the true geometry
+  // The controller's model: its spheres and the servicer both measured from the CM it
+  // believes in (MODEL.md §5), so its torque is about that point.
+  const Eigen::Vector3d cm_ctrl = s.believed_cm_B_m.value_or(mp.cm_B_m);
   Simulator<NT, NC> sim(s, X_r, msm_model<NT>(mp.cm_B_m, s.truth_spheres), msm_model<NC>(cm_ctrl, s.control_spheres),
                         mp);
   return sim.run(progress);

@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 
 #include "touchless/attitude.hpp"
+#include "touchless/detumble_model.hpp"
 #include "touchless/simulator.hpp"
 
 using namespace touchless;
@@ -217,4 +218,33 @@ TEST_CASE("Invalid scenarios are rejected before running", "[simulator][errors]"
   s.control_spheres = 4;
   CHECK_THROWS_AS(simulate(s), InvalidInput);
   CHECK_THROWS_WITH(preset("fig99"), Catch::Matchers::Contains("fig99"));
+}
+
+TEST_CASE("A believed CM moves the controller's torque reference point, not the geometry", "[simulator]") {
+  // Torque about a shifted point: L_c' = L_c - (c' - c) x F (independent of the engine's
+  // placement of the control spheres).
+  Scenario s = lead_follower(1);
+  const MassProperties mp = target_mass_properties(s);
+  const Eigen::Vector3d delta(0.3, -0.2, 0.4);
+  s.believed_cm_B_m = mp.cm_B_m + delta;
+  const SphereSet<3> truth = msm_model<3>(mp.cm_B_m);
+  const SphereSet<3> believed = msm_model<3>(*s.believed_cm_B_m);
+  DetumbleModel<3, 3> model(s, mp, truth, believed, s.X_r_m);
+  State y = State::Zero();
+  y.segment<4>(Idx::quat) = Quat(0.9, 0.1, -0.3, 0.2).normalized();
+  y.segment<3>(Idx::omega) = Eigen::Vector3d(0.01, -0.02, 0.015);
+  y.segment<3>(Idx::r) = Eigen::Vector3d(3, 17, -2);
+  const double t = 500.0;
+  // Independent: the true-CM model, servicer at its true place.
+  Eigen::Matrix3d C_BH;
+  Eigen::Vector3d r_B;
+  model.geometry(t, y, C_BH, r_B);
+  const MsmInteraction<3> about_cm(truth, SphereSet<1>(VectorN<1>::Constant(s.servicer_radius_m), Positions<1>::Zero()));
+  const auto res = about_cm.evaluate(r_B, s.phi_max_V, s.phi_T_V);
+  const Eigen::Vector3d L_ST_shifted = res.L_ST_B - delta.cross(res.F_ST_B);
+  const double expected = switching_function(model.omega_hat(y, C_BH), L_ST_shifted, s.phi_T_V);
+  CHECK(model.switching(t, y) == Approx(expected).epsilon(1e-10));
+  // And it differs from the true-CM switching function (the error is visible).
+  CHECK(std::abs(expected - switching_function(model.omega_hat(y, C_BH), res.L_ST_B, s.phi_T_V)) >
+        1e-3 * std::abs(expected));
 }

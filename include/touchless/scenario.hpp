@@ -87,7 +87,7 @@ struct Scenario {
   double quat_norm_gain_per_s = 0.01;  //!< [1/s] quaternion norm stabilisation (0: off)
   //! Restarts at switches with the one-step ERK method, handing back to CVODE after this
   //! many ERK steps without an event (0: restart CVODE itself at every switch).
-  int erk_handover_steps = 20;
+  int erk_handover_steps = 5;
   long max_steps = 50000000;     //!< step budget for the whole run (0: none)
   double max_wall_s = 0.0;       //!< wall-time budget (0: none)
 };
