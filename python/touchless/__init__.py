@@ -31,6 +31,8 @@ from ._core import (
 from .physics import msm_interaction, optimize_orbit
 from .result import Result, load, run
 from .scenarios import load_scenario, optimizer_settings, presets, scenario
+from .sweep import sweep
+from .validity import check_control_model
 
 #: [N m^2/C^2] the paper's Coulomb constant (MODEL.md §2).
 K_COULOMB: float = 8.99e9
@@ -50,6 +52,7 @@ __all__ = [
     "SimulationError",
     "__version__",
     "box_and_panel",
+    "check_control_model",
     "load",
     "load_scenario",
     "msm_interaction",
@@ -63,4 +66,5 @@ __all__ = [
     "run",
     "scenario",
     "simulate",
+    "sweep",
 ]

@@ -184,6 +184,15 @@ def build_parser() -> argparse.ArgumentParser:
     pa.add_argument("--jobs", type=int, default=2, help="runs in parallel (threads; default 2)")
     pa.add_argument("--no-progress", action="store_true", help="never show progress bars")
     pa.set_defaults(func=_cmd_paper)
+
+    # Studies beyond the paper (issue 5): touchless sweep | check-model | study.
+    from .studies import register_cli as add_study
+    from .sweep import register_cli as add_sweep
+    from .validity import register_cli as add_check_model
+
+    add_sweep(sub)
+    add_check_model(sub)
+    add_study(sub)
     return p
 
 
