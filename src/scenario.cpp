@@ -15,14 +15,16 @@ void validate(const Scenario& s) {
     fail("truth_spheres", s.truth_spheres, "must be 1..3 (paper Table 3) or 10..400 (generated model)");
   if (s.control_spheres < 1 || s.control_spheres > 3)
     fail("control_spheres", s.control_spheres, "must be 1, 2 or 3 (paper Table 3)");
-  require_positive("target_mass_kg", s.target_mass_kg);
+  if (!(s.target_mass_kg >= 1e-3 && s.target_mass_kg <= 1e12))
+    fail("target_mass_kg", s.target_mass_kg, "must be in [1e-3, 1e12] kg");
   if (s.believed_cm_B_m) detail::require_finite_vec("believed_cm_B_m", *s.believed_cm_B_m);
   require_positive("servicer_radius_m", s.servicer_radius_m);
-  require_positive("servicer_mass_kg", s.servicer_mass_kg);
+  if (!(s.servicer_mass_kg >= 1e-3 && s.servicer_mass_kg <= 1e12))
+    fail("servicer_mass_kg", s.servicer_mass_kg, "must be in [1e-3, 1e12] kg");
   require_positive("k_c", s.k_c);
   if (!(s.rcond_min >= 0 && s.rcond_min < 1)) fail("rcond_min", s.rcond_min, "must be in [0, 1)");
-  require_finite("phi_T_V", s.phi_T_V);
-  require_positive("phi_max_V", s.phi_max_V);
+  if (!(std::abs(s.phi_T_V) <= kPhiMaxAbs)) fail("phi_T_V", s.phi_T_V, "must be finite with |phi| <= 1e9 V");
+  if (!(s.phi_max_V > 0 && s.phi_max_V <= kPhiMaxAbs)) fail("phi_max_V", s.phi_max_V, "must be in (0, 1e9] V");
   if (!(s.saturation_eps > 0 && s.saturation_eps <= 1)) fail("saturation_eps", s.saturation_eps, "must be in (0, 1]");
   require_positive("omega_sat_rad_s", s.omega_sat_rad_s);
   require_positive("control_period_s", s.control_period_s);

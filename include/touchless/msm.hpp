@@ -27,6 +27,9 @@ namespace touchless {
 
 //! Default Coulomb constant [N m^2 / C^2] (the paper's value, MODEL.md §2).
 inline constexpr double kCoulomb = 8.99e9;
+//! Largest accepted |potential| [V]: far beyond any spacecraft, small enough that charges
+//! and forces stay in double range.
+inline constexpr double kPhiMaxAbs = 1e9;
 //! Default smallest accepted reciprocal condition estimate of the elastance.
 inline constexpr double kRcondMin = 1e-12;
 
@@ -50,6 +53,9 @@ class SphereSet {
                    "must equal the number of radii (" + std::to_string(radius_.size()) + ")");
     for (Eigen::Index i = 0; i < radius_.size(); ++i)
       detail::require_positive(name + ".radius[" + std::to_string(i) + "]", radius_[i]);
+    for (Eigen::Index i = 0; i < radius_.size(); ++i)  // 1/R enters the elastance
+      if (!std::isfinite(1.0 / radius_[i]))
+        detail::fail(name + ".radius[" + std::to_string(i) + "]", radius_[i], "too small: 1/R overflows");
     detail::require_finite_vec(name + ".positions", r_B_);
   }
   Eigen::Index size() const { return radius_.size(); }

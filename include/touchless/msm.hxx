@@ -24,8 +24,8 @@ Eigen::Matrix<double, N, N> self_elastance(const SphereSet<N>& s) {
 [[noreturn]] [[gnu::cold]] [[gnu::noinline]] inline void throw_nonfinite_input(const Eigen::Vector3d& r_ST_B,
                                                                               double phi_S, double phi_T) {
   require_finite_vec("r_ST_B", r_ST_B);
-  if (!std::isfinite(phi_S)) fail("phi_S", phi_S, "must be finite");
-  fail("phi_T", phi_T, "must be finite");
+  if (!(std::abs(phi_S) <= kPhiMaxAbs)) fail("phi_S", phi_S, "must be finite with |phi| <= 1e9 V");
+  fail("phi_T", phi_T, "must be finite with |phi| <= 1e9 V");
 }
 
 //! The first target sphere (in index order) that servicer sphere j at p touches.
@@ -58,6 +58,7 @@ MsmInteraction<NT, NS>::MsmInteraction(const SphereSet<NT>& target, const Sphere
                                        double k_c, double rcond_min)
     : target_(target), servicer_(servicer), k_c_(k_c), rcond_min_(rcond_min) {
   detail::require_positive("k_c", k_c);
+  if (!std::isfinite(1.0 / k_c)) detail::fail("k_c", k_c, "too small: 1/k_c overflows");
   if (!(rcond_min >= 0.0 && rcond_min < 1.0)) detail::fail("rcond_min", rcond_min, "must be in [0, 1)");
   if (target.size() < 1) detail::fail("target.size", 0, "need at least one target sphere");
   if (servicer.size() < 1) detail::fail("servicer.size", 0, "need at least one servicer sphere");
@@ -89,7 +90,7 @@ MsmInteraction<NT, NS>::MsmInteraction(const SphereSet<NT>& target, const Sphere
 template <int NT, int NS>
 void MsmInteraction<NT, NS>::evaluate(const Eigen::Vector3d& r_ST_B, double phi_S, double phi_T,
                                       Result& out) const {
-  if (!(r_ST_B.allFinite() && std::isfinite(phi_S) && std::isfinite(phi_T)))
+  if (!(r_ST_B.allFinite() && std::abs(phi_S) <= kPhiMaxAbs && std::abs(phi_T) <= kPhiMaxAbs))
     detail::throw_nonfinite_input(r_ST_B, phi_S, phi_T);
   const auto& rho = target_.r_B();
   const auto& R_T = target_.radius();

@@ -30,6 +30,8 @@ def _positive(name: str, value: Any) -> float:
     v = _real(name, value)
     if not v > 0:
         raise ValueError(f"{name} = {v!r}: must be > 0")
+    if not 1.0 / v < math.inf:
+        raise ValueError(f"{name} = {v!r}: too small (its reciprocal overflows)")
     return v
 
 
@@ -78,6 +80,8 @@ def msm_interaction(
     for i, r in enumerate(radii.tolist()):
         if not r > 0:
             raise ValueError(f"target_radii[{i}] = {r!r}: must be > 0")
+        if not 1.0 / r < math.inf:
+            raise ValueError(f"target_radii[{i}] = {r!r}: too small (its reciprocal overflows)")
     positions = _real_array("target_positions_B", target_positions_B, (radii.size, 3))
     servicer = _real_array("servicer_position_B", servicer_position_B, (3,))
     radius = _positive("servicer_radius", servicer_radius)
