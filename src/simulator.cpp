@@ -334,7 +334,10 @@ class Simulator final : public Callbacks {
     while (k < n_samples) {
       const double tout = std::min(double(k) * s_.output_dt_s, tf);
       const double t_event = in_dwell_ ? dwell_end : next_sample;
-      const bool event_first = t_event <= tout;
+      // Events and output times closer than eps are one instant: asking the integrator for
+      // a time a few ulps past where it stopped fails (CV_TOO_CLOSE).
+      const double eps = 1e-9 * std::max(1.0, std::abs(tout));
+      const bool event_first = t_event <= tout + eps;
       // The integrator must not step past a pending event, even while it only interpolates
       // to an earlier output time.
       if (std::isfinite(t_event) && t_event != stop_set) {
@@ -344,10 +347,14 @@ class Simulator final : public Callbacks {
       int flag = 0;
       double t_ret = t;
       Advance a;
-      try {
-        a = be->advance(event_first ? t_event : tout, y, t_ret, flag);
-      } catch (...) {
-        a = Advance::Failed;
+      if (event_first && t_event <= t + eps) {
+        a = Advance::Stopped;  // already at the event
+      } else {
+        try {
+          a = be->advance(event_first ? t_event : tout, y, t_ret, flag);
+        } catch (...) {
+          a = Advance::Failed;
+        }
       }
       if (a == Advance::Failed) {
         std::string why;
@@ -368,7 +375,7 @@ class Simulator final : public Callbacks {
         switch_now(t, y);
         continue;
       }
-      if (t >= tout - 1e-12 * std::max(1.0, tout)) {
+      if (t >= tout - eps) {
         record(res, k++, tout, y);
         // A long quiet ERK segment: hand over to CVODE, whose high order pays there.
         if (erk && be == erk.get() && !in_dwell_ && erk->steps() - erk_steps_at_event > s_.erk_handover_steps &&
@@ -381,7 +388,7 @@ class Simulator final : public Callbacks {
           ++res.stats.handovers;
         }
       }
-      if (event_first && t >= t_event - 1e-12 * std::max(1.0, t_event)) {
+      if (event_first && t >= t_event - eps) {
         if (in_dwell_) {
           in_dwell_ = false;
           if (model_.optimal_sign(t, y) != model_.sign) {

@@ -248,3 +248,16 @@ TEST_CASE("A believed CM moves the controller's torque reference point, not the 
   CHECK(std::abs(expected - switching_function(model.omega_hat(y, C_BH), res.L_ST_B, s.phi_T_V)) >
         1e-3 * std::abs(expected));
 }
+
+TEST_CASE("Output times a few ulps before a control sample are one instant (no CV_TOO_CLOSE)", "[simulator]") {
+  // Found by fuzzing: output_dt = 60 - 1ulp with a 5 s zero-order hold put an output time
+  // 1e-14 s before a sample time, and the integrator was asked to step by 1e-14 s.
+  Scenario s = lead_follower(0.5);
+  s.timing = ControlTiming::Sampled;
+  s.control_period_s = 5.0;
+  s.output_dt_s = 59.99999999999999;
+  const Result r = simulate(s);
+  CHECK(r.completed);
+  CHECK(r.size() == 31);  // 0, 60 - 1ulp, ..., 30 (60 - 1ulp) = 1800 s within the merge tolerance
+  CHECK(r.T_J.allFinite());
+}

@@ -10,6 +10,7 @@ filterwarnings = error).
 from __future__ import annotations
 
 import math
+import os
 from collections import Counter
 from collections.abc import Iterator
 from typing import Any
@@ -27,10 +28,12 @@ TRIED: Counter[str] = Counter()
 
 
 def fuzz_settings(max_examples: int) -> settings:
+    # CI: derandomized and bounded. A longer campaign: TOUCHLESS_FUZZ_SCALE=40 (examples x40)
+    # and TOUCHLESS_FUZZ_RANDOM=1 (fresh random inputs each run).
     return settings(
-        max_examples=max_examples,
+        max_examples=max_examples * int(os.environ.get("TOUCHLESS_FUZZ_SCALE", "1")),
         deadline=None,
-        derandomize=True,
+        derandomize=os.environ.get("TOUCHLESS_FUZZ_RANDOM") != "1",
         database=None,
         suppress_health_check=list(HealthCheck),
         print_blob=False,
