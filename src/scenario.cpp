@@ -24,6 +24,10 @@ void validate(const Scenario& s) {
   require_positive("k_c", s.k_c);
   if (!(s.rcond_min >= 0 && s.rcond_min < 1)) fail("rcond_min", s.rcond_min, "must be in [0, 1)");
   if (!(std::abs(s.phi_T_V) <= kPhiMaxAbs)) fail("phi_T_V", s.phi_T_V, "must be finite with |phi| <= 1e9 V");
+  // Below a microvolt the switching function underflows to noise; 0 is allowed (no control).
+  if (s.phi_T_V != 0 && std::abs(s.phi_T_V) < 1e-6)
+    fail("phi_T_V", s.phi_T_V, "must be 0 or at least 1e-6 V in magnitude");
+  if (s.phi_max_V < 1e-6) fail("phi_max_V", s.phi_max_V, "must be at least 1e-6 V");
   if (!(s.phi_max_V > 0 && s.phi_max_V <= kPhiMaxAbs)) fail("phi_max_V", s.phi_max_V, "must be in (0, 1e9] V");
   if (!(s.saturation_eps > 0 && s.saturation_eps <= 1)) fail("saturation_eps", s.saturation_eps, "must be in (0, 1]");
   require_positive("omega_sat_rad_s", s.omega_sat_rad_s);

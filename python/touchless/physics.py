@@ -94,6 +94,8 @@ def msm_interaction(
         if getattr(e, "field", None) == "r_ST_B":  # the engine's name for this argument
             raise ValueError(str(e).replace("r_ST_B", "servicer_position_B", 1)) from None
         raise
+    except RuntimeError as e:  # NumericalError: this geometry makes the elastance near-singular
+        raise ValueError(f"servicer_position_B = {servicer.tolist()}: {e}") from None
 
 
 def optimize_orbit(

@@ -410,3 +410,13 @@ def test_huge_target_potential_is_rejected_by_name() -> None:
         touchless.simulate(s)
     except touchless.SimulationError as e:
         assert "phi_T_V" in str(e)  # today: "r_ST_B[0] = -nan: must be finite"
+
+
+def test_subnormal_target_potential_is_rejected_by_name() -> None:
+    # Found by a random campaign: phi_T_V = -2.2e-311 let the switching function underflow
+    # to noise and the one-step integrator failed with ARK_ILL_INPUT.
+    with pytest.raises(ValueError, match="phi_T_V"):
+        touchless.scenario("fig8-lf", hours=0.05, output_dt_s=10.0, phi_T_V=-2.225073858507e-311)
+    r = touchless.simulate(touchless.scenario("fig8-lf", hours=0.05, output_dt_s=10.0, phi_T_V=0.0))
+    assert r.completed
+
