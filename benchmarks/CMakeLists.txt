@@ -38,3 +38,9 @@ add_test(NAME touchless_run_preset_smoke COMMAND touchless_run_preset fig8 --hou
 add_executable(touchless_paper_report paper_report.cpp)
 target_link_libraries(touchless_paper_report PRIVATE touchless::touchless)
 add_test(NAME touchless_paper_report_smoke COMMAND touchless_paper_report --hours 1)
+
+# Not a Google Benchmark: prints the box-and-panel mass properties and the MSM force and
+# torque at the paper's 17.5 m separation.
+add_executable(touchless_properties properties.cpp)
+target_link_libraries(touchless_properties PRIVATE touchless::touchless)
+add_test(NAME touchless_properties_smoke COMMAND touchless_properties)

@@ -1,2 +1,0 @@
-add_executable(touchless_properties properties.cpp)
-target_link_libraries(touchless_properties PRIVATE touchless::touchless)
