@@ -14,6 +14,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -80,6 +81,13 @@ struct SundialsContext {
   ~SundialsContext() { SUNContext_Free(&ctx); }
 };
 
+//! SUNDIALS' GetReturnFlagName functions return a malloc'ed string the caller frees.
+std::string owned_name(char* p) {
+  std::string name = p ? p : "unknown flag";
+  std::free(p);
+  return name;
+}
+
 void check(int flag, const char* what) {
   if (flag < 0) throw NumericalError(std::string(what) + " failed with flag " + std::to_string(flag));
 }
@@ -93,7 +101,7 @@ class Integrator {
   virtual void restart(double t, const State& y) = 0;
   virtual void add_stats(RunStats& s) = 0;  //!< adds this integrator's counters
   virtual long steps() = 0;
-  virtual const char* flag_name(int flag) = 0;
+  virtual std::string flag_name(int flag) = 0;
 };
 
 void fill_atol(const Scenario& s, Eigen::Map<State> a) {
@@ -172,7 +180,7 @@ class CvodeBackend final : public Integrator {
     accumulate();
     return acc_.steps;
   }
-  const char* flag_name(int flag) override { return CVodeGetReturnFlagName(flag); }
+  std::string flag_name(int flag) override { return owned_name(CVodeGetReturnFlagName(flag)); }
 
  private:
   // CVodeReInit zeroes the counters: fold them into the running totals first.
@@ -252,7 +260,7 @@ class ErkBackend final : public Integrator {
     ERKStepGetNumSteps(mem_, &v);
     return v;
   }
-  const char* flag_name(int flag) override { return ERKStepGetReturnFlagName(flag); }
+  std::string flag_name(int flag) override { return owned_name(ERKStepGetReturnFlagName(flag)); }
 
  private:
   SundialsContext ctx_;
