@@ -50,7 +50,6 @@ class DetumbleModel {
 
   //! Sign of the servicer potential currently held (+1 / -1).
   double sign = 1.0;
-  long rhs_count = 0;
 
   const Eigen::Matrix3d& inertia() const { return I_; }
   double mean_motion() const { return n_; }
@@ -106,7 +105,6 @@ class DetumbleModel {
   //! Full right-hand side f = f_E + f_I, sharing the trigonometry, the geometry and the
   //! feedback between the parts (the hot path of the integrators).
   void rhs(double t, const State& y, State& f) {
-    ++rhs_count;
     const Quat beta = y.segment<4>(Idx::quat);
     const Eigen::Vector3d w = y.segment<3>(Idx::omega);
     const bool orbit = s_.relative_motion == RelativeMotion::Orbit;
