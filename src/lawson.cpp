@@ -63,34 +63,56 @@ Mat6 expm6(const Mat6& A0) {
   return E;
 }
 
-//! The exponentials exp(k h L / 90) a step of size h needs.
+//! The offsets k (in units of h/90) whose exp(k h L / 90) a step needs: the stage nodes c_i
+//! (acting on d0) and the differences c_i - c_j of nonzero a_ij and of the b/error rows.
+constexpr std::array<bool, 91> needed_offsets() {
+  std::array<bool, 91> need{};
+  for (int i = 1; i < kStages; ++i) {
+    need[kC90[i]] = true;
+    for (int j = 0; j < i; ++j)
+      if (kA[i][j] != 0) need[kC90[i] - kC90[j]] = true;
+  }
+  for (int j = 0; j < kStages; ++j)
+    if (kE[j] != 0) need[90 - kC90[j]] = true;
+  need[0] = false;  // the identity is never multiplied
+  return need;
+}
+
+//! An addition chain over the needed offsets: E[k] = E[a] E[b], in order, from E[1]. 15
+//! products where binary powers take 35 (6 squarings and 29 products).
+struct ChainLink {
+  int k, a, b;
+};
+constexpr ChainLink kChain[] = {{2, 1, 1},    {4, 2, 2},    {8, 4, 4},    {9, 8, 1},    {10, 9, 1},
+                                {18, 9, 9},   {27, 18, 9},  {45, 27, 18}, {53, 45, 8},  {54, 27, 27},
+                                {62, 54, 8},  {63, 54, 9},  {72, 63, 9},  {80, 72, 8},  {90, 80, 10}};
+
+//! True when the chain is well ordered and yields every needed offset (checked at compile time).
+constexpr bool chain_covers_needed() {
+  std::array<bool, 91> have{};
+  have[1] = true;
+  for (const ChainLink& l : kChain) {
+    if (l.a + l.b != l.k || !have[l.a] || !have[l.b]) return false;
+    have[l.k] = true;
+  }
+  const std::array<bool, 91> need = needed_offsets();
+  for (int k = 0; k < 91; ++k)
+    if (need[k] && !have[k]) return false;
+  return true;
+}
+static_assert(chain_covers_needed(), "the exponential chain misses an offset the tableau needs");
+
+//! The exponentials exp(k h L / 90) a step of size h needs (only the needed k are set).
 struct ExpSet {
   double h = std::numeric_limits<double>::quiet_NaN();
   long version = -1;
-  std::array<Mat6, 91> E;  // only the needed k are filled (E[0] = identity)
+  std::array<Mat6, 91> E;
   void compute(double h_, long version_, const Mat6& L) {
     h = h_, version = version_;
-    std::array<Mat6, 7> pw;  // exp(2^b h L / 90)
-    pw[0] = expm6(L * (h / 90.0));
-    for (int b = 1; b < 7; ++b) pw[b] = pw[b - 1] * pw[b - 1];
     E[0].setIdentity();
-    for (int i = 1; i < kStages; ++i)
-      for (int j = 0; j <= i; ++j) {
-        const int k = (j < i ? kC90[i] - kC90[j] : 90 - kC90[j]);  // stage and error/b offsets
-        fill(k, pw);
-        fill(kC90[i], pw);
-      }
+    E[1] = expm6(L * (h / 90.0));
+    for (const ChainLink& l : kChain) E[l.k].noalias() = E[l.a] * E[l.b];
   }
-  void fill(int k, const std::array<Mat6, 7>& pw) {
-    if (k == 0 || filled[k]) return;
-    Mat6 P = Mat6::Identity();
-    for (int b = 0; b < 7; ++b)
-      if (k & (1 << b)) P = P * pw[b];
-    E[k] = P;
-    filled[k] = true;
-  }
-  void clear() { filled.fill(false); }
-  std::array<bool, 91> filled{};
 };
 
 class LawsonDp5 final : public Integrator {
@@ -168,7 +190,6 @@ class LawsonDp5 final : public Integrator {
       if (c.h == h && c.version == version_) return c;
     ExpSet& c = cache_[next_slot_];
     next_slot_ = (next_slot_ + 1) % int(cache_.size());
-    c.clear();
     c.compute(h, version_, L_);
     ++exp_setups_;
     return c;

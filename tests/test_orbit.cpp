@@ -72,4 +72,11 @@ TEST_CASE("Feedback (16) drives X toward X_r and vanishes at it", "[orbit]") {
   CHECK(K[2] == Approx(30 * n * 1e4));
   const Matrix36d P = lroe_pinv(lroe_B(n, t));
   CHECK((P * lroe_B(n, t) - Eigen::Matrix3d::Identity()).norm() < 1e-10);
+  // The closed form the engine uses equals the general pseudo-inverse, early and late.
+  for (const double tt : {0.0, 1234.5, t, 86400.0 * 10}) {
+    const Matrix36d Pg = lroe_pinv(lroe_B(n, tt));
+    const Matrix36d Pc = lroe_pinv(n, std::cos(n * tt), std::sin(n * tt), tt);
+    INFO("t = " << tt);
+    CHECK((Pc - Pg).norm() <= 1e-12 * Pg.norm());
+  }
 }

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -221,7 +222,7 @@ class DetumbleModel {
     const Quat beta = y.segment<4>(Idx::quat);
     const Eigen::Vector3d w = y.segment<3>(Idx::omega);
     const bool orbit = s_.relative_motion == RelativeMotion::Orbit;
-    const CosSin nt = cos_sin(n_ * t);
+    const CosSin nt = trig(t);
     const Eigen::Matrix3d C_BN = dcm_BN(beta / beta.norm());
     Eigen::Matrix3d C_BH = C_BN;
     Eigen::Vector3d r_B;
@@ -274,7 +275,8 @@ class DetumbleModel {
     x.setZero(), xdot.setZero();
     if (s_.relative_motion != RelativeMotion::Orbit || !s_.orbit_control) return;
     Eigen::Vector3d r, v;
-    lroe_to_rv(X_r_, n_, t, r, v);
+    const CosSin nt = trig(t);
+    lroe_to_rv(X_r_, n_, nt.c, nt.s, t, r, v);
     x << r, v;
     xdot << v, cw_acceleration(n_, r, v);
   }
@@ -290,8 +292,9 @@ class DetumbleModel {
     Av(0, 1) = 2 * n_;
     Av(1, 0) = -2 * n_;
     if (s_.orbit_control) {
-      const Matrix63d B = lroe_B(n_, t);
-      const Matrix36d PK = lroe_pinv(B) * K_.asDiagonal();
+      const CosSin nt = trig(t);
+      const Matrix63d B = lroe_B(n_, nt.c, nt.s, t);
+      const Matrix36d PK = lroe_pinv(n_, nt.c, nt.s, t) * K_.asDiagonal();
       Ar -= PK * lroe_dX_dr(n_, t);
       Av -= PK * B;
     }
@@ -319,7 +322,16 @@ class DetumbleModel {
   }
 
  private:
+  //! cos, sin of n t, kept for the last t: the integrators ask for the reference motion and
+  //! the right-hand side at the same stage times.
+  CosSin trig(double t) const {
+    if (!(t == trig_t_)) trig_t_ = t, trig_ = cos_sin(n_ * t);
+    return trig_;
+  }
+
   const Scenario& s_;
+  mutable double trig_t_ = std::numeric_limits<double>::quiet_NaN();
+  mutable CosSin trig_{1.0, 0.0};
   Eigen::Matrix3d I_, I_inv_;
   Vector6d X_r_;
   double n_;

@@ -30,11 +30,17 @@ inline Eigen::Vector3d cw_acceleration(double n, const Eigen::Vector3d& r_H, con
 }
 
 //! Eq (12) and its time derivative: LROE -> (r_H [m], v_H [m/s]) at time t [s].
-inline void lroe_to_rv(const Vector6d& X, double n, double t, Eigen::Vector3d& r_H, Eigen::Vector3d& v_H) {
-  const double c = std::cos(n * t), s = std::sin(n * t);
+//! With c = cos(nt), s = sin(nt) given.
+inline void lroe_to_rv(const Vector6d& X, double n, double c, double s, double t, Eigen::Vector3d& r_H,
+                       Eigen::Vector3d& v_H) {
   const double A1 = X[0], A2 = X[1], xo = X[2], yo = X[3], B1 = X[4], B2 = X[5];
   r_H = {A1 * c - A2 * s + xo, -2 * A1 * s - 2 * A2 * c - 1.5 * n * t * xo + yo, B1 * c - B2 * s};
   v_H = {-n * A1 * s - n * A2 * c, -2 * n * A1 * c + 2 * n * A2 * s - 1.5 * n * xo, -n * B1 * s - n * B2 * c};
+}
+
+//! Eq (12): LROE -> (r_H [m], v_H [m/s]) at time t [s].
+inline void lroe_to_rv(const Vector6d& X, double n, double t, Eigen::Vector3d& r_H, Eigen::Vector3d& v_H) {
+  lroe_to_rv(X, n, std::cos(n * t), std::sin(n * t), t, r_H, v_H);
 }
 
 //! Inverse of eq (12) (docs/model.md §4) with c = cos(nt), s = sin(nt) given.
@@ -98,10 +104,25 @@ inline Matrix36d lroe_pinv(const Matrix63d& B) {
   return BtB.inverse() * B.transpose();  // 3x3 SPD, well conditioned for n t of days
 }
 
+//! The same P = (B^T B)^-1 B^T in closed form, c = cos(nt), s = sin(nt) given (the engine's;
+//! a test checks it against the general one). With B = B0 / n (eq 14), B0^T B0 =
+//! [[5, -6 tau, 0], [-6 tau, 8 + 9 tau^2, 0], [0, 0, 1]], tau = n t, whose 2x2 block has the
+//! determinant 40 + 9 tau^2 > 0, so P = n (B0^T B0)^-1 B0^T.
+inline Matrix36d lroe_pinv(double n, double c, double s, double t) {
+  const double tau = n * t, inv_det = n / (40.0 + 9.0 * tau * tau);
+  const double g00 = (8.0 + 9.0 * tau * tau) * inv_det, g01 = 6.0 * tau * inv_det, g11 = 5.0 * inv_det;
+  // Rows of B0^T: (-s, -c, 0, -2, 0, 0), (-2c, 2s, 2, 3 tau, 0, 0), (0, 0, 0, 0, -s, -c).
+  Matrix36d P;
+  P << -g00 * s - 2 * g01 * c, -g00 * c + 2 * g01 * s, 2 * g01, -2 * g00 + 3 * tau * g01, 0, 0,  //
+      -g01 * s - 2 * g11 * c, -g01 * c + 2 * g11 * s, 2 * g11, -2 * g01 + 3 * tau * g11, 0, 0,    //
+      0, 0, 0, 0, -n * s, -n * c;
+  return P;
+}
+
 //! Eq (16) with c = cos(nt), s = sin(nt) given: u = -(B^T B)^-1 B^T K (X - X_r) [m/s^2].
 inline Eigen::Vector3d lroe_feedback(const Vector6d& X, const Vector6d& X_r, double n, double c, double s, double t,
                                      const Vector6d& K_diag) {
-  return -lroe_pinv(lroe_B(n, c, s, t)) * (K_diag.asDiagonal() * (X - X_r));
+  return -lroe_pinv(n, c, s, t) * (K_diag.asDiagonal() * (X - X_r));
 }
 
 //! Eq (16): u = -(B^T B)^-1 B^T K (X - X_r) [m/s^2], K diagonal.
