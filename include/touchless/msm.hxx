@@ -237,9 +237,12 @@ void MsmInteraction<NT, NS>::evaluate(const Eigen::Vector3d& r_ST_B, double phi_
   out.F_S_B = -out.F_T_B;
   // Extreme radii, positions, potentials or k_c leave the double range (charges ~ R phi / k,
   // forces per V^2 ~ R^2 / (k d^2); 0 V times an infinite term is NaN): never returned.
-  // One sum is finite iff every term is (found by fuzzing, tests/fuzz/fuzz_msm.cpp).
-  const double all = out.q_S.sum() + out.q_T.sum() + out.F_T_B.sum() + out.L_T_B.sum() + out.F_SS_B.sum() +
-                     out.F_ST_B.sum() + out.F_TT_B.sum() + out.L_SS_B.sum() + out.L_ST_B.sum() + out.L_TT_B.sum();
+  // One sum is finite iff every term is (found by fuzzing, tests/fuzz/fuzz_msm.cpp). The
+  // decomposition needs no check of its own: F_T and L_T are its combinations with the
+  // weights phi^2, phi_S phi_T, which turn any inf in it into inf or NaN (0 * inf). Summed
+  // as a tree: a left-to-right chain of 30 additions was on the latency path.
+  const Eigen::Vector3d FL = out.F_T_B + out.L_T_B;
+  const double all = (out.q_S.sum() + out.q_T.sum()) + ((FL.x() + FL.y()) + FL.z());
   if (!std::isfinite(all)) detail::throw_nonfinite(r_ST_B, phi_S, phi_T, k_c_);
 }
 
