@@ -216,35 +216,41 @@ struct Rhs {
 constexpr double kGamma = 0.29289321881345247560;  // 1 - 1/sqrt(2): L-stable 2-stage SDIRK
 
 //! Solves Phi = base + h gamma f(Phi) by Newton from the guess; returns false if it fails.
+//! Modified Newton: the iteration matrix I - h gamma J uses the step's Jacobian J (one per
+//! attempt, shared by its stages); after kFrozenIters iterations without convergence J is
+//! re-evaluated at the iterate (the gates are steep: a stale J can stall).
 bool solve_stage(const Rhs& f, const Eigen::Vector2d& base, double hg, Eigen::Vector2d& Phi, Eigen::Vector2d& K,
-                 long& iters, const StepSettings& st) {
+                 Eigen::Matrix2d& J, long& iters, const StepSettings& st) {
+  constexpr int kFrozenIters = 6;
+  Eigen::PartialPivLU<Eigen::Matrix2d> lu(Eigen::Matrix2d::Identity() - hg * J);
+  K = f(Phi);
   for (int it = 0; it < 30; ++it) {
     ++iters;
-    K = f(Phi);
+    if (it == kFrozenIters) {
+      J = f.jac(Phi, K);
+      lu.compute(Eigen::Matrix2d::Identity() - hg * J);
+    }
     const Eigen::Vector2d G = Phi - base - hg * K;
-    const Eigen::Matrix2d A = Eigen::Matrix2d::Identity() - hg * f.jac(Phi, K);
-    const Eigen::Vector2d dx = A.partialPivLu().solve(-G);
+    const Eigen::Vector2d dx = lu.solve(-G);
     if (!dx.allFinite()) return false;
     Phi += dx;
+    K = f(Phi);
     const double scale0 = st.atol_V + 1e-3 * st.rtol * std::max(std::abs(Phi(0)), std::abs(base(0)));
     const double scale1 = st.atol_V + 1e-3 * st.rtol * std::max(std::abs(Phi(1)), std::abs(base(1)));
-    if (std::abs(dx(0)) <= scale0 && std::abs(dx(1)) <= scale1) {
-      K = f(Phi);
-      return true;
-    }
+    if (std::abs(dx(0)) <= scale0 && std::abs(dx(1)) <= scale1) return true;
   }
   return false;
 }
 
-//! One SDIRK step of size h from phi into out; false on Newton failure.
-bool sdirk_step(const Rhs& f, const Eigen::Vector2d& phi, double h, Eigen::Vector2d& out, long& iters,
-                const StepSettings& st) {
+//! One SDIRK step of size h from phi into out with the Jacobian J; false on Newton failure.
+bool sdirk_step(const Rhs& f, const Eigen::Vector2d& phi, double h, Eigen::Vector2d& out, Eigen::Matrix2d& J,
+                long& iters, const StepSettings& st) {
   const double hg = h * kGamma;
   Eigen::Vector2d Y1 = phi, K1, K2;
-  if (!solve_stage(f, phi, hg, Y1, K1, iters, st)) return false;
+  if (!solve_stage(f, phi, hg, Y1, K1, J, iters, st)) return false;
   const Eigen::Vector2d base2 = phi + h * (1.0 - kGamma) * K1;
   Eigen::Vector2d Y2 = Y1 + h * (1.0 - 2.0 * kGamma) * K1;
-  if (!solve_stage(f, base2, hg, Y2, K2, iters, st)) return false;
+  if (!solve_stage(f, base2, hg, Y2, K2, J, iters, st)) return false;
   out = Y2;  // stiffly accurate: the last stage is the solution
   return true;
 }
@@ -256,10 +262,11 @@ bool sdirk_step(const Rhs& f, const Eigen::Vector2d& phi, double h, Eigen::Vecto
 double try_step(const Rhs& f, const Eigen::Vector2d& phi, double h, Eigen::Vector2d& phi_new, long& iters,
                 const StepSettings& st) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  Eigen::Matrix2d J = f.jac(phi, f(phi));
   Eigen::Vector2d full, mid;
-  if (!sdirk_step(f, phi, h, full, iters, st)) return kInf;
-  if (!sdirk_step(f, phi, 0.5 * h, mid, iters, st)) return kInf;
-  if (!sdirk_step(f, mid, 0.5 * h, phi_new, iters, st)) return kInf;
+  if (!sdirk_step(f, phi, h, full, J, iters, st)) return kInf;
+  if (!sdirk_step(f, phi, 0.5 * h, mid, J, iters, st)) return kInf;
+  if (!sdirk_step(f, mid, 0.5 * h, phi_new, J, iters, st)) return kInf;
   double e = 0;
   for (int i = 0; i < 2; ++i) {
     const double sc = st.atol_V + st.rtol * std::max(std::abs(phi(i)), std::abs(phi_new(i)));

@@ -39,6 +39,9 @@ struct RunStats {
   double charging_emitter_energy_J = 0;  //!< [J] emitter energy over the run
   double charging_transition_max_s = 0;  //!< [s] longest settled switch transition
   long charging_unsettled = 0;           //!< transitions not within 1 % of the swing by the horizon's end
+  long charging_steps = 0;               //!< accepted steps of the charging propagations
+  long charging_newton_iters = 0;        //!< Newton iterations of the charging propagations
+  double charging_wall_s = 0;            //!< [s] wall time of the charging propagations
 };
 
 //! The fields of RunStats (fields.hpp): v(name, member, doc); Result.stats in Python.
@@ -68,6 +71,9 @@ void visit_members(FieldTag<RunStats>, V&& v) {
     "[s] longest switch transition that settled within 1 % of the swing (charging on)");
   v("charging_unsettled", &S::charging_unsettled,
     "switch transitions that did not settle within 1 % of the swing by the horizon's end (charging on)");
+  v("charging_steps", &S::charging_steps, "accepted steps of the charging propagations (charging on)");
+  v("charging_newton_iters", &S::charging_newton_iters, "Newton iterations of the charging propagations (charging on)");
+  v("charging_wall_s", &S::charging_wall_s, "[s] wall time of the charging propagations (charging on)");
 }
 
 //! Time histories on the output grid (docs/model.md §3-§4) and run statistics.

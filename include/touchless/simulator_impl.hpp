@@ -237,6 +237,7 @@ class Simulator final : public Callbacks {
   //! (truth capacitance, commanded phi_S of the new sign, target set-point) into the model's
   //! schedule; books the guns' energy (transition, then the holding power until the next call).
   void propagate_charging(double ts, const State& ys, const Eigen::Vector2d& phi0, Result& res) {
+    const auto wall0 = std::chrono::steady_clock::now();
     if (model_.achieved.on) book_hold_energy(ts, res);
     csys_.C_F = model_.truth_capacitance_F(ts, ys);
     csys_.tracking.phi_S_cmd_V = model_.phi_S(ts, ys);
@@ -247,17 +248,29 @@ class Simulator final : public Callbacks {
     p.t0_s = ts;
     p.dt_s[0] = 0;
     p.phi_V[0] = phi0;
-    // rtol 1e-6, atol 1 mV: potentials to ~0.02 V at 20 kV, far below what the torque resolves.
-    charging::Propagator prop(charging::StepSettings{1e-6, 1e-3, 0.0, 0.0, 10000000});
+    // rtol charging_rtol, atol 1 mV (docs/charging.md §10: the tolerance against T).
+    charging::Propagator prop(charging::StepSettings{s_.charging_rtol, kChargingAtol_V, 0.0, 0.0, 10000000});
     charging::PropagationStats st;
     Eigen::Vector2d phi = phi0;
+    const Eigen::Matrix2d P = charging::capacitance_matrix(csys_).inverse();  // dphi/dt = P I(phi)
+    bool settled = false;
     for (int k = 1; k < N; ++k) {
       p.dt_s[k] = k == N - 1 ? horizon_s_ : horizon_s_ * 1e-7 * std::pow(ratio, k - 1);
-      prop.advance(csys_, phi, p.dt_s[k] - p.dt_s[k - 1], st);
+      if (!settled) prop.advance(csys_, phi, p.dt_s[k] - p.dt_s[k - 1], st);
       if (!phi.allFinite()) throw NumericalError("non-finite potentials");
       p.phi_V[k] = phi;
+      // Settled: at the present rate the rest of the horizon moves neither potential by a
+      // tenth of the propagation's atol; the approach to an equilibrium only slows, so the
+      // remaining nodes hold phi (a third of the propagations' steps were spent there).
+      if (!settled && k < N - 1) {
+        const Eigen::Vector2d rate = P * charging::currents(csys_, phi[0], phi[1]).total_A();
+        settled = (rate.cwiseAbs() * (horizon_s_ - p.dt_s[k])).maxCoeff() <= 0.1 * kChargingAtol_V;
+      }
     }
     p.on = true;
+    res.stats.charging_steps += st.steps;
+    res.stats.charging_newton_iters += st.newton_iters;
+    res.stats.charging_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     res.stats.charging_beam_energy_J += st.beam_energy_J;
     res.stats.charging_emitter_energy_J += st.emitter_energy_J;
     const charging::CurrentSet held = charging::currents(csys_, phi[0], phi[1]);
@@ -364,6 +377,7 @@ class Simulator final : public Callbacks {
   DetumbleModel<Truth, Control> model_;
   bool in_dwell_ = false;
   // Charging in the loop (Scenario::charging).
+  static constexpr double kChargingAtol_V = 1e-3;  // [V] absolute tolerance of the propagations
   bool charging_ = false;
   charging::System csys_;
   std::vector<double> transitions_;
