@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
       else if (k == "--dwell") s.dwell_s = v;
       else if (k == "--rtol") s.rtol = v;
       else if (k == "--charging-rtol") s.charging_rtol = v;
+      else if (k == "--charging-reuse") s.charging_reuse_rtol = v;
       else if (k == "--repeat") repeat = std::max(1, int(v));
       else if (k == "--erk-handover") s.erk_handover_steps = int(v);
       else if (k == "--integrator") s.integrator = argv[i + 1];
@@ -82,9 +83,9 @@ int main(int argc, char** argv) {
     std::printf("  per restart: re-init %.2f us, %.1f extra steps (~%.1f us)\n",
                 1e6 * st.restart_wall_s / std::max(1L, st.restarts), extra_steps, 1e6 * extra_steps * per_step);
     if (s.charging)
-      std::printf("  charging: %.3f s in %ld propagations (%.1f us each), %ld steps, %ld Newton iterations\n",
+      std::printf("  charging: %.3f s for %ld transitions (%.1f us each; %ld reused), %ld steps, %ld Newton iterations\n",
                   st.charging_wall_s, st.switches + 1, 1e6 * st.charging_wall_s / double(st.switches + 1),
-                  st.charging_steps, st.charging_newton_iters);
+                  st.charging_reused, st.charging_steps, st.charging_newton_iters);
     std::printf("  T: %.4e J -> %.10e J (ratio %.3e), final |omega| %.4f deg/s, dV %.4f m/s\n", r.T_J[0],
                 r.T_J[r.size() - 1], r.T_J[r.size() - 1] / r.T_J[0], r.omega_BN_B.row(r.size() - 1).norm() / kDeg,
                 r.dV_m_s[r.size() - 1]);

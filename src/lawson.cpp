@@ -142,6 +142,9 @@ class LawsonDp5 final : public Integrator {
     y.segment<4>(Idx::quat).normalize();
     restart_state(t, y);  // the right-hand side jumped: f_ is stale; the step size is kept
   }
+  void limit_next_step(double h) override {
+    if (h > 0 && (!(h_ > 0) || h < h_)) h_ = quantize(h);
+  }
   bool quiet_point(double, const State&) override { return false; }
   //! The dense output is kept at switches: its order-4 error is of the size of the step's
   //! local error. (A full-order DP5 step from the step's start to the switch was measured:

@@ -185,6 +185,8 @@ void validate(const Scenario& s) {
   require_positive("charging_area_T_m2", s.charging_area_T_m2);
   if (!(s.charging_rtol >= 1e-10 && s.charging_rtol <= 1e-2))
     fail("charging_rtol", s.charging_rtol, "must be in [1e-10, 1e-2]");
+  if (!(s.charging_reuse_rtol >= 0 && s.charging_reuse_rtol <= 1e-2))
+    fail("charging_reuse_rtol", s.charging_reuse_rtol, "must be in [0, 1e-2]");
   require_nonnegative("charging_sunlit_area_S_m2", s.charging_sunlit_area_S_m2);
   require_nonnegative("charging_sunlit_area_T_m2", s.charging_sunlit_area_T_m2);
   if (s.charging_sunlit_area_T_m2 > s.charging_area_T_m2)

@@ -125,3 +125,26 @@ TEST_CASE("Charging fields are validated by name", "[charging_loop][errors]") {
   s.charging_I_beam_max_A = -1;
   CHECK_THROWS_AS(simulate(s), InvalidInput);
 }
+
+TEST_CASE("Reused transitions: the same run within 1e-9, fewer propagations", "[charging_loop]") {
+  // fig8-lf over 2 h in sunlight with the 1 mA beam: 81 transitions, of which the ones that
+  // repeat an earlier start, command and capacitance (within charging_reuse_rtol) are reused.
+  Scenario s = sunlit(fig8_lf_1h(), 1e-3);
+  s.hours = 2.0;
+  s.charging_reuse_rtol = 0.0;
+  const Result fresh = simulate(s);
+  s.charging_reuse_rtol = 1e-4;
+  const Result reused = simulate(s);
+  REQUIRE(fresh.completed);
+  REQUIRE(reused.completed);
+  const double Tf = fresh.T_J[fresh.size() - 1], Tr = reused.T_J[reused.size() - 1];
+  std::printf("reuse: T(2 h) fresh %.12g reused %.12g rel %.3g; %ld of %ld transitions reused; steps %ld -> %ld\n",
+              Tf, Tr, std::abs(Tr - Tf) / Tf, reused.stats.charging_reused, reused.stats.switches + 1,
+              fresh.stats.charging_steps, reused.stats.charging_steps);
+  CHECK(fresh.stats.charging_reused == 0);
+  CHECK(reused.stats.charging_reused > 0);
+  CHECK(reused.stats.charging_steps < fresh.stats.charging_steps);
+  CHECK(std::abs(Tr - Tf) <= 1e-9 * Tf);
+  CHECK(reused.charging_transition_s.size() == fresh.charging_transition_s.size());
+  CHECK(reused.stats.charging_beam_energy_J == Approx(fresh.stats.charging_beam_energy_J).epsilon(1e-3));
+}

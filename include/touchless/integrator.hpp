@@ -80,6 +80,9 @@ class Integrator {
   virtual void set_event_time(double t) = 0;
   virtual Advance advance(double tout, State& y, double& t, int& flag) = 0;
   virtual void restart(double t, State& y) = 0;
+  //! After a restart: the right-hand side varies on the time scale h [s] from there (a charging
+  //! transition), so the next step should not be longer. Default: ignored.
+  virtual void limit_next_step(double /*h*/) {}
   virtual void exact_state(double t, State& y) = 0;
   //! Returns true when the integrator changed its back end there (a hand-over).
   virtual bool quiet_point(double t, const State& y) = 0;

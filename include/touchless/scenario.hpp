@@ -143,6 +143,7 @@ struct Scenario {
   double charging_sunlit_area_T_m2 = 0.0;  //!< [m^2] target sunlit area (0: eclipse)
   double charging_area_T_m2 = 108.4;       //!< [m^2] target collecting area (box-and-panel)
   double charging_rtol = 1e-4;             //!< relative tolerance of the per-switch propagation
+  double charging_reuse_rtol = 1e-4;       //!< reuse a transition when C agrees within this (0: never)
 };
 
 //! The fields of Scenario (fields.hpp): v(name, member, doc), the one list the Python
@@ -242,6 +243,9 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("charging_area_T_m2", &S::charging_area_T_m2, "[m^2] target collecting area (box-and-panel: 108.4)");
   v("charging_rtol", &S::charging_rtol,
     "relative tolerance of the per-switch potential propagation, in [1e-10, 1e-2] (atol 1 mV; docs/charging.md §10)");
+  v("charging_reuse_rtol", &S::charging_reuse_rtol,
+    "reuse an earlier switch transition with the same start and command (to 1 mV) when the capacitance\n"
+    "matrix agrees within this relative tolerance, in [0, 1e-2]; 0: propagate every switch (docs/charging.md §10)");
 }
 
 //! Throws InvalidInput naming the field and value for any parameter out of range.

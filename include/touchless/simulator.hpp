@@ -42,6 +42,7 @@ struct RunStats {
   long charging_steps = 0;               //!< accepted steps of the charging propagations
   long charging_newton_iters = 0;        //!< Newton iterations of the charging propagations
   double charging_wall_s = 0;            //!< [s] wall time of the charging propagations
+  long charging_reused = 0;              //!< switch transitions reused (Scenario::charging_reuse_rtol)
 };
 
 //! The fields of RunStats (fields.hpp): v(name, member, doc); Result.stats in Python.
@@ -74,6 +75,8 @@ void visit_members(FieldTag<RunStats>, V&& v) {
   v("charging_steps", &S::charging_steps, "accepted steps of the charging propagations (charging on)");
   v("charging_newton_iters", &S::charging_newton_iters, "Newton iterations of the charging propagations (charging on)");
   v("charging_wall_s", &S::charging_wall_s, "[s] wall time of the charging propagations (charging on)");
+  v("charging_reused", &S::charging_reused,
+    "switch transitions taken from an earlier identical one within charging_reuse_rtol (charging on)");
 }
 
 //! Time histories on the output grid (docs/model.md §3-§4) and run statistics.

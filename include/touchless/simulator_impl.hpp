@@ -114,6 +114,10 @@ class Simulator final : public Callbacks {
       }
       const auto r0 = Clock::now();
       integ.restart(ts, ys);
+      // The transition's settling time (or the loop's time constant if it does not settle):
+      // a step kept from before the switch would be rejected again and again across it
+      // (measured: ~10 error-test failures per switch, and a 2e-6 relative error in T(24 h)).
+      if (charging_) integ.limit_next_step(transitions_.back() > 0 ? transitions_.back() : s_.charging_tau_s);
       res.stats.restart_wall_s += seconds_since(r0);
       ++res.stats.restarts;
       if (continuous) {
@@ -248,6 +252,13 @@ class Simulator final : public Callbacks {
     p.t0_s = ts;
     p.dt_s[0] = 0;
     p.phi_V[0] = phi0;
+    const Eigen::Vector2d cmd(csys_.tracking.phi_S_cmd_V, s_.phi_T_V);
+    if (reuse_transition(phi0, cmd, p, res)) {
+      p.t0_s = ts, p.phi_V[0] = phi0;
+      hold_from_s_ = ts + horizon_s_;
+      res.stats.charging_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      return;
+    }
     // rtol charging_rtol, atol 1 mV (docs/charging.md §10: the tolerance against T).
     charging::Propagator prop(charging::StepSettings{s_.charging_rtol, kChargingAtol_V, 0.0, 0.0, 10000000});
     charging::PropagationStats st;
@@ -277,7 +288,6 @@ class Simulator final : public Callbacks {
     hold_beam_W_ = held.beam_power_W, hold_emitter_W_ = held.emitter_power_W;
     hold_from_s_ = ts + horizon_s_;
     // Transition: first node after which both stay within 1 % of the swing 2 phi_max of the command.
-    const Eigen::Vector2d cmd(csys_.tracking.phi_S_cmd_V, s_.phi_T_V);
     const double tol = 0.02 * s_.phi_max_V;
     int last_off = -1;
     for (int k = 0; k < N; ++k)
@@ -290,6 +300,41 @@ class Simulator final : public Callbacks {
       ++res.stats.charging_unsettled;
     }
     transitions_.push_back(tr);  // one per switch, amortised; not the right-hand side
+    if (s_.charging_reuse_rtol > 0) {
+      TransitionMemo& m = memo_[memo_next_];
+      memo_next_ = (memo_next_ + 1) % int(memo_.size());
+      m = TransitionMemo{true, phi0, cmd, csys_.C_F, p.dt_s, p.phi_V, st.beam_energy_J, st.emitter_energy_J,
+                         hold_beam_W_, hold_emitter_W_, tr};
+    }
+  }
+
+  //! A transition already propagated from the same start to the same command at a capacitance
+  //! within charging_reuse_rtol (the sliding phase repeats two transitions at slowly drifting
+  //! geometry): its table, energies and settling time are used again. Starts and commands must
+  //! agree to the propagation's atol. The potentials then differ from a fresh propagation by
+  //! about the rtol times the swing (the transition's time scale is C / I).
+  bool reuse_transition(const Eigen::Vector2d& phi0, const Eigen::Vector2d& cmd, PotentialSchedule& p, Result& res) {
+    if (!(s_.charging_reuse_rtol > 0)) return false;
+    const double C_scale = csys_.C_F.cwiseAbs().maxCoeff();
+    for (const TransitionMemo& m : memo_) {
+      if (!m.valid || (m.phi0 - phi0).cwiseAbs().maxCoeff() > kChargingAtol_V ||
+          (m.cmd - cmd).cwiseAbs().maxCoeff() > kChargingAtol_V ||
+          (m.C_F - csys_.C_F).cwiseAbs().maxCoeff() > s_.charging_reuse_rtol * C_scale)
+        continue;
+      p.dt_s = m.dt_s, p.phi_V = m.phi_V;
+      p.on = true;
+      res.stats.charging_beam_energy_J += m.beam_J;
+      res.stats.charging_emitter_energy_J += m.emitter_J;
+      hold_beam_W_ = m.hold_beam_W, hold_emitter_W_ = m.hold_emitter_W;
+      if (m.transition_s >= 0)
+        res.stats.charging_transition_max_s = std::max(res.stats.charging_transition_max_s, m.transition_s);
+      else
+        ++res.stats.charging_unsettled;
+      transitions_.push_back(m.transition_s);
+      ++res.stats.charging_reused;
+      return true;
+    }
+    return false;
   }
   void book_hold_energy(double t, Result& res) {
     if (t > hold_from_s_) {
@@ -378,6 +423,16 @@ class Simulator final : public Callbacks {
   bool in_dwell_ = false;
   // Charging in the loop (Scenario::charging).
   static constexpr double kChargingAtol_V = 1e-3;  // [V] absolute tolerance of the propagations
+  struct TransitionMemo {
+    bool valid = false;
+    Eigen::Vector2d phi0, cmd;  // [V] start and command
+    Eigen::Matrix2d C_F;        // [F] the frozen capacitance
+    std::array<double, PotentialSchedule::kNodes> dt_s;
+    std::array<Eigen::Vector2d, PotentialSchedule::kNodes> phi_V;
+    double beam_J, emitter_J, hold_beam_W, hold_emitter_W, transition_s;
+  };
+  std::array<TransitionMemo, 2> memo_{};  // the two transitions of the sliding phase
+  int memo_next_ = 0;
   bool charging_ = false;
   charging::System csys_;
   std::vector<double> transitions_;

@@ -72,6 +72,7 @@ MODEL_DEFAULTS = {
     "charging_sunlit_area_T_m2": 0.0,
     "charging_area_T_m2": 108.4,
     "charging_rtol": 1e-4,
+    "charging_reuse_rtol": 1e-4,
 }
 
 
