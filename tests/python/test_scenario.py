@@ -123,7 +123,7 @@ def test_python_presets_equal_cpp_presets_every_field(name):
 def test_field_names_cover_to_dict():
     s = touchless.Scenario()
     assert tuple(s.to_dict()) == touchless.Scenario.field_names
-    assert len(touchless.Scenario.field_names) == 59  # + integrator, servicer_spheres; + 10 charging_*
+    assert len(touchless.Scenario.field_names) == 61  # + integrator, servicer_spheres; + 12 charging_*
     assert touchless.OrbitOptimizerSettings.field_names == (
         "r_star_m",
         "upper_bound_m",
