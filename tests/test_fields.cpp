@@ -53,7 +53,7 @@ TEST_CASE("visit_fields writes through to the members") {
     else if constexpr (std::is_same_v<T, int>) m = 7;
   });
   CHECK(s.servicer_radius_m == 1000.0);  // the first double of the list
-  CHECK(s.charging_area_T_m2 == 1000.0 + (k - 1));  // the last one
+  CHECK(s.charging_reuse_rtol == 1000.0 + (k - 1));  // the last one
   CHECK(s.erk_handover_steps == 7);
   CHECK(s.truth_spheres == 7);
 

@@ -26,6 +26,8 @@ ARRAYS: dict[str, tuple[str, str]] = {
     "r_H": ("m", "servicer position relative to the target CM, Hill frame"),
     "v_H": ("m/s", "servicer velocity relative to the target CM, Hill frame"),
     "phi_S": ("V", "servicer potential (held value)"),
+    "phi_S_achieved": ("V", "servicer potential achieved by the charging dynamics (charging off: phi_S)"),
+    "phi_T_achieved": ("V", "target potential achieved by the charging dynamics (charging off: phi_T_V)"),
     "dV": ("m/s", "accumulated thrust Delta-V"),
     "X": ("m", "osculating LROE [A1, A2, x_off, y_off, B1, B2] (eq 13)"),
     "X_r": ("m", "reference LROE (eq 13)"),
@@ -39,10 +41,15 @@ UNIT_NAMES: dict[str, str] = {
     "r_H_m": "r_H",
     "v_H_m_s": "v_H",
     "phi_S_V": "phi_S",
+    "phi_S_achieved_V": "phi_S_achieved",
+    "phi_T_achieved_V": "phi_T_achieved",
     "dV_m_s": "dV",
     "X_m": "X",
     "X_r_m": "X_r",
 }
+
+#: Arrays that files written before they existed lack; load() fills them from the commanded values.
+_OPTIONAL_ARRAYS = ("phi_S_achieved", "phi_T_achieved")
 
 _FORMAT = "touchless.Result"
 _FORMAT_VERSION = 1
@@ -62,8 +69,11 @@ class Result:
 
     Arrays (numpy, one row per output sample): t [s], omega_BN_B [rad/s] (n, 3), quat_BN
     (n, 4), H_N [N m s] (n, 3), T [J], r_H [m] (n, 3), v_H [m/s] (n, 3), phi_S [V],
-    dV [m/s], X [m] (n, 6) and the reference X_r [m] (6,). ``completed`` is False for a
-    partial result (``error`` says why); ``stats`` holds the integrator statistics.
+    phi_S_achieved, phi_T_achieved [V] (the potentials the charging dynamics reached; with
+    charging off the commanded ones), dV [m/s], X [m] (n, 6) and the reference X_r [m] (6,);
+    charging_transition [s], one per propagated transition (t = 0 and each switch; -1: not
+    settled; empty with charging off). ``completed`` is False for a partial result
+    (``error`` says why); ``stats`` holds the integrator statistics.
     """
 
     scenario: Scenario
@@ -75,6 +85,8 @@ class Result:
     r_H: np.ndarray
     v_H: np.ndarray
     phi_S: np.ndarray
+    phi_S_achieved: np.ndarray
+    phi_T_achieved: np.ndarray
     dV: np.ndarray
     X: np.ndarray
     X_r: np.ndarray
@@ -83,6 +95,8 @@ class Result:
     stats: dict[str, Any] = field(default_factory=dict)
     #: Warnings of the engine about the run (a close contact geometry), saved with the result.
     warnings: list[str] = field(default_factory=list)
+    #: [s] settling time of each propagated charging transition (docs/charging.md §10).
+    charging_transition: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     array_fields: ClassVar[tuple[str, ...]] = tuple(ARRAYS)
 
@@ -95,6 +109,7 @@ class Result:
             error=str(r.error),
             stats=dict(r.stats),
             warnings=list(r.warnings),
+            charging_transition=np.asarray(r.charging_transition, dtype=np.float64),
             **{name: np.asarray(getattr(r, name)) for name in ARRAYS},
         )
 
@@ -149,6 +164,9 @@ class Result:
                 ds.attrs["description"] = description
             messages = np.array([str(w) for w in self.warnings], dtype=object).reshape(-1)
             f.create_dataset("warnings", data=messages, dtype=h5py.string_dtype())
+            ds = f.create_dataset("charging_transition", data=np.asarray(self.charging_transition, dtype=np.float64))
+            ds.attrs["units"] = "s"
+            ds.attrs["description"] = "settling time of each charging transition (-1: not settled)"
             stats = f.create_group("stats")
             for key, value in self.stats.items():
                 stats.attrs[key] = value
@@ -263,7 +281,8 @@ def load(path: str | os.PathLike[str]) -> Result:
                 raise ResultFileError(
                     f"{path}: format_version = {version}: unknown (this touchless reads 1..{_FORMAT_VERSION})"
                 )
-            missing = [n for n in (*ARRAYS, "stats") if n not in f] + [
+            required = [n for n in ARRAYS if n not in _OPTIONAL_ARRAYS]
+            missing = [n for n in (*required, "stats") if n not in f] + [
                 a for a in ("scenario_json", "completed", "error") if a not in f.attrs
             ]
             if missing:
@@ -280,8 +299,12 @@ def load(path: str | os.PathLike[str]) -> Result:
                 scenario = Scenario.from_dict(data)
             except (ValueError, TypeError) as e:
                 raise ResultFileError(f"{path}: damaged touchless result: bad scenario_json: {e}") from None
-            arrays = {name: _dataset(f, name, path) for name in ARRAYS}
+            arrays = {name: _dataset(f, name, path) for name in ARRAYS if name in f or name not in _OPTIONAL_ARRAYS}
             n = arrays["t"].shape[0] if arrays["t"].ndim == 1 else -1
+            older = [name for name in _OPTIONAL_ARRAYS if name not in arrays]
+            if older and arrays["phi_S"].shape == (n,):
+                arrays["phi_S_achieved"] = arrays["phi_S"].copy()
+                arrays["phi_T_achieved"] = np.full(n, float(scenario.phi_T_V))
             for name, a in arrays.items():
                 want = (6,) if name == "X_r" else (n, _COLUMNS[name]) if name in _COLUMNS else (n,)
                 if a.shape != want:
@@ -297,11 +320,29 @@ def load(path: str | os.PathLike[str]) -> Result:
             if not isinstance(error, str):
                 raise ResultFileError(f"{path}: error = {error!r}: expected a string")
             warnings = _warnings(f, path)
+            if older and scenario.charging:
+                warnings.append(
+                    f"{path}: written before the achieved potentials were saved: phi_S_achieved and "
+                    "phi_T_achieved show the commanded potentials"
+                )
+            transition = _dataset(f, "charging_transition", path) if "charging_transition" in f else np.zeros(0)
+            if transition.ndim != 1:
+                raise ResultFileError(
+                    f"{path}: dataset 'charging_transition' has shape {transition.shape}, expected (k,)"
+                )
     except ResultFileError:
         raise
     except (OSError, KeyError, RuntimeError, TypeError) as e:
         raise ResultFileError(f"{path}: truncated or damaged touchless result ({type(e).__name__}: {e})") from None
-    return Result(scenario=scenario, completed=completed, error=error, stats=stats, warnings=warnings, **arrays)
+    return Result(
+        scenario=scenario,
+        completed=completed,
+        error=error,
+        stats=stats,
+        warnings=warnings,
+        charging_transition=transition,
+        **arrays,
+    )
 
 
 def _unit_alias(short: str) -> property:

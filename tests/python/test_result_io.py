@@ -20,6 +20,8 @@ SHAPES = {
     "r_H": (3,),
     "v_H": (3,),
     "phi_S": (1,),
+    "phi_S_achieved": (1,),
+    "phi_T_achieved": (1,),
     "dV": (1,),
     "X": (6,),
 }
@@ -194,7 +196,8 @@ def test_csv(short_result, tmp_path):
     header = rows[0]
     assert header[0] == "t [s]"
     assert "omega_BN_B_x [rad/s]" in header and "X_y_off [m]" in header and "quat_BN_0" in header
-    assert len(header) == 1 + 3 + 4 + 3 + 1 + 3 + 3 + 1 + 1 + 6
+    assert len(header) == 1 + 3 + 4 + 3 + 1 + 3 + 3 + 1 + 2 + 1 + 6
+    assert "phi_S_achieved [V]" in header and "phi_T_achieved [V]" in header
     assert len(rows) == len(short_result) + 1
     data = np.array(rows[1:], dtype=float)
     assert np.array_equal(data[:, 0], short_result.t)
@@ -287,6 +290,42 @@ def test_warnings_round_trip(tmp_path):
     assert touchless.load(r.save(tmp_path / "w3.h5")).warnings == r.warnings
     r.warnings = []
     assert touchless.load(r.save(tmp_path / "w0.h5")).warnings == []
+
+
+def test_achieved_potentials_without_charging_are_the_commanded_ones(short_result):
+    r = short_result
+    assert np.array_equal(r.phi_S_achieved, r.phi_S)
+    assert np.array_equal(r.phi_T_achieved, np.full(len(r), r.scenario.phi_T_V))
+    assert r.charging_transition.shape == (0,)
+
+
+def test_charging_arrays_round_trip(tmp_path):
+    # Charging in the loop, sunlit with the 1 mA beam: the achieved potentials differ from
+    # the commanded ones during transitions; one settling time per propagation.
+    r = touchless.run(
+        "fig8-lf", hours=0.2, progress=False, charging=True, charging_sunlit_area_T_m2=24.0,
+        charging_sunlit_area_S_m2=12.566370614359172,
+    )
+    assert r.charging_transition.shape == (r.stats["switches"] + 1,)
+    assert r.phi_T_achieved[0] == 0.0 and r.phi_S_achieved[0] == 0.0  # uncharged at t = 0
+    assert np.all(np.abs(r.phi_T_achieved[1:] - r.scenario.phi_T_V) < 0.02 * r.scenario.phi_max_V)
+    assert r.phi_S_achieved_V is r.phi_S_achieved  # the C++ name
+    back = touchless.load(r.save(tmp_path / "c.h5"))
+    for name in ("phi_S_achieved", "phi_T_achieved", "charging_transition"):
+        assert np.array_equal(getattr(back, name), getattr(r, name)), name
+    assert back.warnings == r.warnings
+
+
+def test_a_file_without_achieved_potentials_loads_the_commanded_ones(tmp_path):
+    # Files written before the achieved potentials were saved (same format version).
+    r = touchless.run("fig8-lf", hours=0.2, progress=False, charging=True)
+    path = r.save(tmp_path / "old.h5")
+    _damage(path, lambda f: [f.__delitem__(n) for n in ("phi_S_achieved", "phi_T_achieved", "charging_transition")])
+    back = touchless.load(path)
+    assert np.array_equal(back.phi_S_achieved, r.phi_S)
+    assert np.array_equal(back.phi_T_achieved, np.full(len(r), r.scenario.phi_T_V))
+    assert back.charging_transition.shape == (0,)
+    assert any("achieved potentials were saved" in w and str(path) in w for w in back.warnings)
 
 
 def test_a_file_without_warnings_loads_with_none(saved):
