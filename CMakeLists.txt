@@ -52,8 +52,11 @@ target_compile_options(touchless PRIVATE -Wall -Wextra -fno-math-errno)
 if(TOUCHLESS_FUZZ)
   # The integrator's right-hand side (instantiated in simulator.cpp) spends most of a
   # fuzz_simulate execution in libFuzzer's comparison hooks on Eigen's fixed-size loop counters
-  # (57% of the time, perf): that file keeps edge coverage but not comparison tracing.
-  set_source_files_properties(src/simulator.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
+  # (57% of the time, perf): that file keeps edge coverage but not comparison tracing. The same
+  # for the integrators' step loops (lawson.cpp, integrator.cpp: 45% of the time after
+  # Lawson-DP5 became the default).
+  set_source_files_properties(src/simulator.cpp src/lawson.cpp src/integrator.cpp
+                              PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
 endif()
 
 if(SKBUILD)
