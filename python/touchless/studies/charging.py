@@ -1,14 +1,16 @@
 """What the +-20 kV switching costs with charging dynamics (``touchless study charging``,
-docs/charging.md §5).
+docs/charging.md §9).
 
-For each plasma (quiet, disturbed), light (sunlit, eclipse) and beam current limit, the tracking
-loop of touchless.charging is run at the fig8 geometry (servicer 17.5 m along-track, MSM
-two-body capacitance): the potentials it achieves in the paper's two states (phi_S = +-20 kV,
-phi_T = -20 kV), the switch transition times, the beam and emitter power and the energy. The
-detumble is then run with the achieved potentials (quasi-static coupling: the transitions take
-milliseconds against the 1 s dwell, so the attitude sees the settled potentials; the weaker
-of the two servicer magnitudes and the mean target potential are used, a conservative
-symmetric reduction), against the ideal-potential run.
+For each plasma (quiet, disturbed), light (sunlit, eclipse) and beam current limit:
+
+* the charging side, at the fig8 geometry (servicer 17.5 m along-track, MSM two-body
+  capacitance) with the tracking loop of touchless.charging: the potentials it achieves in
+  the paper's two states (phi_S = +-20 kV, phi_T = -20 kV), the switch transition times, the
+  beam and emitter power and the energy of a switch;
+* the detumble, run by the engine with the charging dynamics in the loop (Scenario.charging,
+  docs/charging.md §10: every switch propagated at the frozen geometry, the achieved
+  potentials in the right-hand side), against the ideal-potential run: T at 24/120/240 h, the
+  longest transition, the beam and emitter energy over the run.
 """
 
 from __future__ import annotations
@@ -129,10 +131,8 @@ def charging(
     currents_A = [c * 1e-6 for c in (beam_currents_uA[:n] if n else beam_currents_uA)]
     rows = charging_cases(currents_A, plasmas, lights)
     df = pd.DataFrame(rows)
-    # Detumble runs: the ideal potentials and each distinct achieved pair (quasi-static coupling).
-    df["phi_max_eff_V"] = np.minimum(np.abs(df["phi_S_plus_V"]), np.abs(df["phi_S_minus_V"])).round(0)
+    # The mean settled target potential of the two states (for the figure and the table).
     df["phi_T_eff_V"] = (0.5 * (df["phi_T_plus_V"] + df["phi_T_minus_V"])).round(0)
-    pairs = sorted({(20e3, -20e3)} | set(zip(df["phi_max_eff_V"], df["phi_T_eff_V"], strict=True)))
     settings = RunSettings(hours=hours, workers=workers, client=client, processes=processes, progress=progress)
     det_table = out / "charging_runs.parquet"
     marks = [h for h in (24.0, 120.0, 240.0) if h <= hours + 1e-9] or [float(hours)]
@@ -140,22 +140,45 @@ def charging(
     def metrics(r: Any) -> dict[str, Any]:
         hh = np.asarray(r.hours, dtype=float)
         T = np.asarray(r.T, dtype=float)
+        st = r.stats
         return {f"T_{h:g}h_ratio": _T_at(hh, T / T[0], h) for h in marks} | {
-            "T_final_ratio": float(T[-1] / T[0]), "engine_wall_s": float(r.stats.get("wall_s", math.nan))}
+            "T_final_ratio": float(T[-1] / T[0]),
+            "engine_wall_s": float(st.get("wall_s", math.nan)),
+            "engine_transition_max_ms": 1e3 * float(st.get("charging_transition_max_s", 0.0)),
+            "engine_unsettled": int(st.get("charging_unsettled", 0)),
+            "engine_beam_energy_MJ": 1e-6 * float(st.get("charging_beam_energy_J", 0.0)),
+            "engine_emitter_energy_MJ": 1e-6 * float(st.get("charging_emitter_energy_J", 0.0)),
+        }
 
-    results = {}
-    for phi_max, phi_T in pairs:
-        if phi_max <= 0:
-            results[(phi_max, phi_T)] = {f"T_{h:g}h_ratio": 1.0 for h in marks} | {"T_final_ratio": 1.0}
-            continue
-        d = settings.sweep(base, grid={"phi_max_V": [float(phi_max)], "phi_T_V": [float(phi_T)]}, out=det_table,
-                           metrics=metrics)
-        results[(phi_max, phi_T)] = d.iloc[0].to_dict()
-    ideal = results[(20e3, -20e3)]
+    # The ideal-potential run, then the engine's coupling: one sweep per light (the light sets
+    # two fields), over plasma x beam limit.
+    ideal = settings.sweep(base, grid={"charging": [False]}, out=det_table, metrics=metrics).iloc[0].to_dict()
+    engine = []
+    for light in lights:
+        lit = light == "sunlit"
+        d = settings.sweep(
+            base,
+            grid={
+                "charging": [True],
+                "charging_sunlit_area_T_m2": [SUNLIT_T_M2 if lit else 0.0],
+                "charging_sunlit_area_S_m2": [math.pi * SERVICER_R_M**2 if lit else 0.0],
+                "charging_plasma": list(plasmas),
+                "charging_I_beam_max_A": currents_A,
+            },
+            out=det_table,
+            metrics=metrics,
+        )
+        d["light"] = light
+        engine.append(d)
+    eng = pd.concat(engine, ignore_index=True)
+    eng["plasma"] = eng["charging_plasma"]
+    eng["beam_current_max_uA"] = (eng["charging_I_beam_max_A"] * 1e6).round(6)
+    keep = ["plasma", "light", "beam_current_max_uA", *[f"T_{h:g}h_ratio" for h in marks], "T_final_ratio",
+            "engine_wall_s", "engine_transition_max_ms", "engine_unsettled", "engine_beam_energy_MJ",
+            "engine_emitter_energy_MJ"]
+    df = df.merge(eng[keep], on=["plasma", "light", "beam_current_max_uA"], how="left", validate="one_to_one")
     for h in marks:
-        key = f"T_{h:g}h_ratio"
-        df[key] = [results[(a, b)][key] for a, b in zip(df["phi_max_eff_V"], df["phi_T_eff_V"], strict=True)]
-        df[f"T_{h:g}h_ideal"] = ideal[key]
+        df[f"T_{h:g}h_ideal"] = ideal[f"T_{h:g}h_ratio"]
     table = out / "charging.csv"
     df.to_csv(table, index=False)
 
@@ -191,6 +214,8 @@ def charging(
         beam_power_mean_W_max=_f(df["beam_power_mean_W"].max()),
         beam_power_peak_W_max=_f(df["beam_power_peak_W"].max()),
         rows=df.round(6).to_dict(orient="records"),
-        coupling="quasi-static: settled potentials of the tracking loop per switching state",
+        coupling="engine: Scenario.charging (every switch propagated at the frozen geometry, docs/charging.md §10)",
+        engine_wall_s_total=_f(df["engine_wall_s"].sum()),
+        engine_unsettled_max=int(df["engine_unsettled"].max()),
     )
     return finish(out, "charging", summary, figs, table)
