@@ -185,6 +185,12 @@ void validate(const Scenario& s) {
   require_positive("charging_area_T_m2", s.charging_area_T_m2);
   if (!(s.charging_rtol >= 1e-10 && s.charging_rtol <= 1e-2))
     fail("charging_rtol", s.charging_rtol, "must be in [1e-10, 1e-2]");
+  if (!(std::abs(s.sensing_bias) <= 0.5)) fail("sensing_bias", s.sensing_bias, "must be in [-0.5, 0.5]");
+  if (!(s.sensing_gm_std >= 0 && s.sensing_gm_std <= 0.5))
+    fail("sensing_gm_std", s.sensing_gm_std, "must be in [0, 0.5]");
+  if (!(s.sensing_white_std >= 0 && s.sensing_white_std <= 0.5))
+    fail("sensing_white_std", s.sensing_white_std, "must be in [0, 0.5]");
+  require_positive("sensing_gm_tau_s", s.sensing_gm_tau_s);
   if (!(s.charging_reuse_rtol >= 0 && s.charging_reuse_rtol <= 1e-2))
     fail("charging_reuse_rtol", s.charging_reuse_rtol, "must be in [0, 1e-2]");
   require_nonnegative("charging_sunlit_area_S_m2", s.charging_sunlit_area_S_m2);

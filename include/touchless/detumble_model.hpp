@@ -137,7 +137,7 @@ class DetumbleModel {
     // The controller's servicer position is relative to the CM it believes in.
     cm_error_B_ = s.believed_cm_B_m ? Eigen::Vector3d(truth_mp.cm_B_m - *s.believed_cm_B_m)
                                     : Eigen::Vector3d::Zero();
-    feedforward_is_truth_ = cm_error_B_.isZero(0.0) && same_interaction(truth_, control_);
+    feedforward_is_truth_ = cm_error_B_.isZero(0.0) && same_interaction(truth_, control_) && !sensing_on();
   }
 
   //! True when the control model is the truth at the same CM: the feed-forward force is the
@@ -181,8 +181,9 @@ class DetumbleModel {
     Eigen::Matrix3d C_BN, C_BH;
     Eigen::Vector3d r_B;
     geometry(t, y, C_BN, C_BH, r_B);
-    control_.evaluate(r_B + cm_error_B_, s_.phi_max_V, s_.phi_T_V, control_res_);
-    return switching_function(omega_hat(y, C_BN), control_res_.L_ST_B, s_.phi_T_V);
+    const double phi_T = sensing_on() ? sensed_phi_T(t) : s_.phi_T_V;  // what the controller reads
+    control_.evaluate(r_B + cm_error_B_, s_.phi_max_V, phi_T, control_res_);
+    return switching_function(omega_hat(y, C_BN), control_res_.L_ST_B, phi_T);
   }
 
   //! Lyapunov-optimal sign at (t, y): -sign(s), ties keep the current sign (eq 11).
@@ -199,6 +200,18 @@ class DetumbleModel {
 
   //! Achieved potentials when Scenario::charging is on (set by the event loop).
   PotentialSchedule achieved;
+
+  //! Whether the controller reads the potentials with errors (Scenario::sensing_*).
+  bool sensing_on() const {
+    return s_.potentials_on && (s_.sensing_bias != 0 || s_.sensing_gm_std > 0 || s_.sensing_white_std > 0);
+  }
+  //! Relative reading errors (servicer, target) of the last reading (set by the event loop).
+  Eigen::Vector2d sensing_error = Eigen::Vector2d::Zero();
+  //! The target potential the controller reads at t [V]: the true one (achieved with
+  //! charging on, else the set-point) times (1 + the reading error).
+  double sensed_phi_T(double t) const {
+    return (achieved.on ? achieved.at(t)[1] : s_.phi_T_V) * (1.0 + sensing_error[1]);
+  }
 
   //! Two-body capacitance matrix [F] (Q = C phi, rows/cols: servicer, target) of the truth at
   //! (t, y), or zero if the truth's type has no body charges (then self-capacitances are used).
@@ -247,7 +260,9 @@ class DetumbleModel {
       if (s_.feedforward && orbit && feedforward_is_truth_) {
         a_ff_H = a_es_H;  // the same model at the same point: the same force
       } else if (s_.feedforward && orbit) {
-        control_.evaluate(r_B + cm_error_B_, phi_S, phi_T, control_res_);
+        // The feed-forward uses what the controller reads (exact without sensing errors).
+        const double fS = phi_S * (1.0 + sensing_error[0]), fT = phi_T * (1.0 + sensing_error[1]);
+        control_.evaluate(r_B + cm_error_B_, fS, fT, control_res_);
         a_ff_H = C_BH.transpose() * control_res_.F_S_B * mass_factor_;
       }
     }

@@ -143,6 +143,12 @@ struct Scenario {
   double charging_sunlit_area_T_m2 = 0.0;  //!< [m^2] target sunlit area (0: eclipse)
   double charging_area_T_m2 = 108.4;       //!< [m^2] target collecting area (box-and-panel)
   double charging_rtol = 1e-4;             //!< relative tolerance of the per-switch propagation
+  // --- Issue 12: potential sensing (docs/charging.md §11); relative errors, 0: exact ---
+  double sensing_bias = 0.0;       //!< relative bias of both potential sensors (fraction of |phi|)
+  double sensing_gm_std = 0.0;     //!< relative std of the Gauss-Markov error (stationary)
+  double sensing_gm_tau_s = 60.0;  //!< [s] correlation time of the Gauss-Markov error
+  double sensing_white_std = 0.0;  //!< relative std of the white error, drawn at each reading
+  int sensing_seed = 0;            //!< seed of the sensing errors (deterministic)
   double charging_reuse_rtol = 1e-4;       //!< reuse a transition when C agrees within this (0: never)
 };
 
@@ -243,6 +249,12 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("charging_area_T_m2", &S::charging_area_T_m2, "[m^2] target collecting area (box-and-panel: 108.4)");
   v("charging_rtol", &S::charging_rtol,
     "relative tolerance of the per-switch potential propagation, in [1e-10, 1e-2] (atol 1 mV; docs/charging.md §10)");
+  v("sensing_bias", &S::sensing_bias,
+    "relative bias of the controller's potential readings (fraction of |phi|), in [-0.5, 0.5]");
+  v("sensing_gm_std", &S::sensing_gm_std, "relative std of the Gauss-Markov reading error, in [0, 0.5]");
+  v("sensing_gm_tau_s", &S::sensing_gm_tau_s, "[s] correlation time of the Gauss-Markov reading error");
+  v("sensing_white_std", &S::sensing_white_std, "relative std of the white reading error, in [0, 0.5]");
+  v("sensing_seed", &S::sensing_seed, "seed of the reading errors (the same seed, the same run)");
   v("charging_reuse_rtol", &S::charging_reuse_rtol,
     "reuse an earlier switch transition with the same start and command (to 1 mV) when the capacitance\n"
     "matrix agrees within this relative tolerance, in [0, 1e-2]; 0: propagate every switch (docs/charging.md §10)");

@@ -5,6 +5,8 @@
 // (interaction.hpp), e.g. a tabulated field model or a test model. The loop only decides
 // events; the Integrator (integrator.hpp) owns the back ends and the restart rule.
 #include <chrono>
+#include <cstdint>
+#include <random>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "touchless/charging.hpp"
+#include "touchless/sensing.hpp"
 #include "touchless/detumble_model.hpp"
 #include "touchless/integrator.hpp"
 #include "touchless/simulator.hpp"
@@ -71,6 +74,10 @@ class Simulator final : public Callbacks {
     allocate(res, n_samples);
 
     State y = initial_state();
+    if (model_.sensing_on()) {
+      readings_ = ReadingErrors(s_);
+      model_.sensing_error = readings_.read(0.0);
+    }
     model_.sign = s_.potentials_on ? model_.optimal_sign(0.0, y) : 1.0;
     const bool continuous = s_.timing == ControlTiming::Continuous && s_.potentials_on;
     const bool sampled = s_.timing == ControlTiming::Sampled && s_.potentials_on;
@@ -112,6 +119,7 @@ class Simulator final : public Callbacks {
           fail("charging at t = " + detail::to_str(ts) + " s: " + e.what());
         }
       }
+      if (model_.sensing_on()) model_.sensing_error = readings_.read(ts);  // a new reading per decision
       const auto r0 = Clock::now();
       integ.restart(ts, ys);
       // The transition's settling time (or the loop's time constant if it does not settle):
@@ -421,6 +429,8 @@ class Simulator final : public Callbacks {
   Vector6d X_r_;
   DetumbleModel<Truth, Control> model_;
   bool in_dwell_ = false;
+  ReadingErrors readings_;
+
   // Charging in the loop (Scenario::charging).
   static constexpr double kChargingAtol_V = 1e-3;  // [V] absolute tolerance of the propagations
   struct TransitionMemo {
