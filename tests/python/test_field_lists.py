@@ -42,6 +42,10 @@ SPECIAL = {
     "charging_alpha": 0.5,
     "charging_sunlit_area_S_m2": 3.0,
     "charging_sunlit_area_T_m2": 24.0,
+    "sensing_bias": 0.05,
+    "sensing_gm_std": 0.05,
+    "sensing_white_std": 0.05,
+    "charging_reuse_rtol": 1e-3,
 }
 
 

@@ -52,6 +52,12 @@ def test_study_writes_its_table_figure_and_answer(tmp_path):
     # In sunlight the 100 uA case loses the torque: its detumble is far from the ideal one.
     rows = {(r["light"], r["beam_current_max_uA"]): r for r in s["rows"]}
     assert rows[("sunlit", 1000.0)]["phi_T_eff_V"] == pytest.approx(-20e3, abs=1.0)
+    assert s["coupling"].startswith("engine")
+    # Sensing runs: exact readings are the main table's run; 10 % errors change the run.
+    sens = {(r["light"], r["sensing_error"]): r for r in s["sensing"]}
+    assert (tmp_path / "charging_sensing.csv").exists()
+    assert sens[("sunlit", 0.0)]["T_final_ratio"] == rows[("sunlit", 1000.0)]["T_final_ratio"]
+    assert sens[("sunlit", 0.1)]["dV_m_s"] != sens[("sunlit", 0.0)]["dV_m_s"]
 
 
 def test_frozen_geometry_is_justified_along_fig8():

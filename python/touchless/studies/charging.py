@@ -10,7 +10,11 @@ For each plasma (quiet, disturbed), light (sunlit, eclipse) and beam current lim
 * the detumble, run by the engine with the charging dynamics in the loop (Scenario.charging,
   docs/charging.md §10: every switch propagated at the frozen geometry, the achieved
   potentials in the right-hand side), against the ideal-potential run: T at 24/120/240 h, the
-  longest transition, the beam and emitter energy over the run.
+  longest transition, the beam and emitter energy over the run;
+* sensing: the strongest beam in each plasma and light, with the controller reading both
+  potentials with a relative error of each ``sensing_levels`` value (Gauss-Markov std, 60 s
+  correlation time, and white std of that size; Scenario.sensing_*): T and Delta-V against
+  exact readings (table charging_sensing.csv).
 """
 
 from __future__ import annotations
@@ -116,6 +120,7 @@ def charging(
     beam_currents_uA: Sequence[float] = (100.0, 250.0, 500.0, 600.0, 750.0, 1000.0),
     plasmas: Sequence[str] = ("quiet", "disturbed"),
     lights: Sequence[str] = ("sunlit", "eclipse"),
+    sensing_levels: Sequence[float] = (0.0, 0.05, 0.10),
     base: str = "fig8",
     workers: int | None = None,
     client: Any = None,
@@ -123,7 +128,8 @@ def charging(
     progress: bool | str = True,
 ) -> dict[str, Any]:
     """The charging study. Default 24 h detumble runs; full size ``hours=240`` (T at 24/120/240 h).
-    ``n`` (if given) keeps the first n beam current limits."""
+    ``n`` (if given) keeps the first n beam current limits; ``sensing_levels``: relative reading
+    errors (0.05 = 5 %) of the sensing runs (empty: none)."""
     import pandas as pd
 
     out = Path(out_dir)
@@ -148,6 +154,7 @@ def charging(
             "engine_unsettled": int(st.get("charging_unsettled", 0)),
             "engine_beam_energy_MJ": 1e-6 * float(st.get("charging_beam_energy_J", 0.0)),
             "engine_emitter_energy_MJ": 1e-6 * float(st.get("charging_emitter_energy_J", 0.0)),
+            "dV_m_s": float(np.asarray(r.dV)[-1]),
         }
 
     # The ideal-potential run, then the engine's coupling: one sweep per light (the light sets
@@ -181,6 +188,39 @@ def charging(
         df[f"T_{h:g}h_ideal"] = ideal[f"T_{h:g}h_ratio"]
     table = out / "charging.csv"
     df.to_csv(table, index=False)
+
+    # Sensing: the strongest beam, each plasma and light, each reading error level.
+    levels = [float(x) for x in sensing_levels]
+    sensing_rows = []
+    if levels:
+        I_top = max(currents_A)
+        for light in lights:
+            lit = light == "sunlit"
+            for level in levels:
+                d = settings.sweep(
+                    base,
+                    grid={
+                        "charging": [True],
+                        "charging_sunlit_area_T_m2": [SUNLIT_T_M2 if lit else 0.0],
+                        "charging_sunlit_area_S_m2": [math.pi * SERVICER_R_M**2 if lit else 0.0],
+                        "charging_plasma": list(plasmas),
+                        "charging_I_beam_max_A": [I_top],
+                        "sensing_gm_std": [level],
+                        "sensing_white_std": [level],
+                    },
+                    out=det_table,
+                    metrics=metrics,
+                )
+                for _, row in d.iterrows():
+                    sensing_rows.append(dict(
+                        plasma=row["charging_plasma"], light=light, beam_current_max_uA=round(I_top * 1e6, 6),
+                        sensing_error=level,
+                        **{k: row[k] for k in (*[f"T_{h:g}h_ratio" for h in marks], "T_final_ratio", "dV_m_s")},
+                    ))
+    sens = pd.DataFrame(sensing_rows)
+    sensing_table = out / "charging_sensing.csv"
+    if levels:
+        sens.to_csv(sensing_table, index=False)
 
     # Which beam current is enough: T within 10 % of the ideal run at 120 h (else at the last mark).
     mark = 120.0 if 120.0 in marks else marks[-1]
@@ -217,5 +257,6 @@ def charging(
         coupling="engine: Scenario.charging (every switch propagated at the frozen geometry, docs/charging.md §10)",
         engine_wall_s_total=_f(df["engine_wall_s"].sum()),
         engine_unsettled_max=int(df["engine_unsettled"].max()),
+        sensing=sens.round(6).to_dict(orient="records"),
     )
     return finish(out, "charging", summary, figs, table)
