@@ -1,5 +1,6 @@
 // Charging dynamics: current laws, implicit propagation, equilibria (docs/charging.md).
 #include "touchless/charging.hpp"
+#include "touchless/mass.hpp"
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -422,6 +423,30 @@ Plasma plasma_preset(const std::string& name, const std::string& field) {
     return p;
   }
   throw InvalidInput(field, name, "unknown GEO plasma preset; known: quiet, disturbed, severe");
+}
+
+double projected_area_m2(const Eigen::Vector3d& face_areas_m2, const Eigen::Vector3d& u) {
+  return u.cwiseAbs().dot(face_areas_m2);
+}
+
+Eigen::Vector3d box_and_panel_face_areas_m2() {
+  Eigen::Vector3d A = Eigen::Vector3d::Zero();
+  // The bodies' shapes: bus and panel (OffsetMass::XEdge adds no box; Bus adds a coincident one).
+  for (const Box& b : box_and_panel_boxes(OffsetMass::XEdge)) {
+    const Eigen::Vector3d& d = b.size_m;
+    A += Eigen::Vector3d(d.y() * d.z(), d.x() * d.z(), d.x() * d.y());
+  }
+  return A;
+}
+
+double cylinder_projected_area_m2(double diameter_m, double length_m, const Eigen::Vector3d& u) {
+  const double R = 0.5 * diameter_m, c = std::min(1.0, std::abs(u.z()));
+  return diameter_m * length_m * std::sqrt(1.0 - c * c) + 3.141592653589793 * R * R * c;
+}
+
+bool in_earth_shadow(const Eigen::Vector3d& r_N_m, const Eigen::Vector3d& sun_N) {
+  const double along = r_N_m.dot(sun_N);
+  return along < 0 && (r_N_m - along * sun_N).squaredNorm() < kEarthRadiusM * kEarthRadiusM;
 }
 
 }  // namespace touchless::charging

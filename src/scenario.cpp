@@ -183,6 +183,21 @@ void validate(const Scenario& s) {
   require_nonnegative("charging_I_emitter_max_A", s.charging_I_emitter_max_A);
   require_positive("charging_tau_s", s.charging_tau_s);
   require_positive("charging_area_T_m2", s.charging_area_T_m2);
+  if (s.charging_sun_N) {
+    detail::require_finite_vec("charging_sun_N", *s.charging_sun_N);
+    if (!(s.charging_sun_N->norm() > 0)) fail("charging_sun_N", 0.0, "must be a non-zero direction");
+    if (s.charging_sunlit_area_S_m2 != 0 || s.charging_sunlit_area_T_m2 != 0)
+      fail("charging_sunlit_area_T_m2", s.charging_sunlit_area_T_m2,
+           "must be 0 (with charging_sunlit_area_S_m2) when charging_sun_N sets the sunlit areas");
+    // The largest projected area over all directions: |A| for boxes, hypot(D L, pi R^2) for the cylinder.
+    const double A_max = s.target == TargetKind::Cylinder
+                             ? std::hypot(kCylinderDiameterM * kCylinderLengthM,
+                                          3.141592653589793 * 0.25 * kCylinderDiameterM * kCylinderDiameterM)
+                             : charging::box_and_panel_face_areas_m2().norm();
+    if (A_max > s.charging_area_T_m2)
+      fail("charging_area_T_m2", s.charging_area_T_m2,
+           "is below the target's largest projected area " + detail::to_str(A_max) + " m^2 (charging_sun_N)");
+  }
   if (!(s.charging_rtol >= 1e-10 && s.charging_rtol <= 1e-2))
     fail("charging_rtol", s.charging_rtol, "must be in [1e-10, 1e-2]");
   if (!(std::abs(s.sensing_bias) <= 0.5)) fail("sensing_bias", s.sensing_bias, "must be in [-0.5, 0.5]");

@@ -152,7 +152,7 @@ TEST_CASE("beam only with alpha = 1 conserves Q_S + Q_T, self- and mutual capaci
 TEST_CASE("mutual-capacitance potentials equal the MSM solution at the same charges") {
   const MassProperties mp_ = box_and_panel();
   const MsmInteraction<3> msm(msm_model<3>(mp_.cm_B_m, 3), SphereSet<1>(VectorN<1>::Constant(2.0), Positions<1>::Zero()));
-  for (const Eigen::Vector3d r : {Eigen::Vector3d(17.5, 0, 0), Eigen::Vector3d(3, -12, 9), Eigen::Vector3d(0, 0, 30)}) {
+  for (const Eigen::Vector3d& r : {Eigen::Vector3d(17.5, 0, 0), Eigen::Vector3d(3, -12, 9), Eigen::Vector3d(0, 0, 30)}) {
     const Eigen::Matrix2d C = msm_capacitance_F(msm, r);
     CHECK(C(0, 1) < 0);
     CHECK(std::abs(C(0, 1) - C(1, 0)) < 1e-12 * C(0, 0));  // reciprocity

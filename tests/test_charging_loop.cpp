@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "touchless/charging.hpp"
 #include "touchless/simulator.hpp"
 
 using namespace touchless;
@@ -147,4 +148,54 @@ TEST_CASE("Reused transitions: the same run within 1e-9, fewer propagations", "[
   CHECK(std::abs(Tr - Tf) <= 1e-9 * Tf);
   CHECK(reused.charging_transition_s.size() == fresh.charging_transition_s.size());
   CHECK(reused.stats.charging_beam_energy_J == Approx(fresh.stats.charging_beam_energy_J).epsilon(1e-3));
+}
+
+TEST_CASE("Sunlight from the attitude: projected areas, the Earth's shadow, and a run", "[charging_loop]") {
+  using namespace charging;
+  // Projected areas against closed forms: the box-and-panel's face sums, the cylinder's side and cap.
+  const Eigen::Vector3d A = box_and_panel_face_areas_m2();
+  CHECK(A.x() == Approx(9.0 + 0.2 * 8.5));  // bus 3 x 3 + panel 0.2 x 8.5, seen along x
+  CHECK(A.y() == Approx(9.0 + 3.0 * 8.5));
+  CHECK(A.z() == Approx(9.0 + 3.0 * 0.2));
+  CHECK(projected_area_m2(A, Eigen::Vector3d(0, 1, 0)) == Approx(34.5));
+  const Eigen::Vector3d d = Eigen::Vector3d(1, -2, 2) / 3.0;
+  CHECK(projected_area_m2(A, d) == Approx((A.x() + 2 * A.y() + 2 * A.z()) / 3.0));
+  CHECK(cylinder_projected_area_m2(3.0, 9.0, Eigen::Vector3d(0, 0, 1)) == Approx(3.141592653589793 * 2.25));
+  CHECK(cylinder_projected_area_m2(3.0, 9.0, Eigen::Vector3d(1, 0, 0)) == Approx(27.0));
+  // The Earth's shadow at GEO: behind the Earth on the Sun line, not beside it, not in front.
+  const double R = 4.2164e7;
+  const Eigen::Vector3d sun(1, 0, 0);
+  CHECK(in_earth_shadow(Eigen::Vector3d(-R, 0, 0), sun));
+  CHECK(!in_earth_shadow(Eigen::Vector3d(R, 0, 0), sun));
+  CHECK(in_earth_shadow(Eigen::Vector3d(-R, 0.99 * kEarthRadiusM, 0), sun));
+  CHECK(!in_earth_shadow(Eigen::Vector3d(-R, 1.01 * kEarthRadiusM, 0), sun));
+
+  // A run: with the Sun set, the areas follow the attitude. At the equinox (Sun in the orbit
+  // plane) the target enters the shadow once a day; along the orbit plane's normal never.
+  Scenario s = sunlit(fig8_lf_1h(), 1e-3);
+  s.charging_sunlit_area_S_m2 = 0, s.charging_sunlit_area_T_m2 = 0;
+  s.charging_sun_N = Eigen::Vector3d(0, 0, 1);  // the orbit normal: always lit, no shadow
+  const Result lit = simulate(s);
+  REQUIRE(lit.completed);
+  s.charging_sun_N = Eigen::Vector3d(-1, 0, 0);  // at t = 0 the target (Hill x along N x) is behind the Earth
+  const Result shadow = simulate(s);
+  REQUIRE(shadow.completed);
+  Scenario dark = sunlit(fig8_lf_1h(), 1e-3);
+  dark.charging_sunlit_area_S_m2 = 0, dark.charging_sunlit_area_T_m2 = 0;  // eclipse by the fixed areas
+  const Result eclipse = simulate(dark);
+  // In the shadow the first transitions are the fixed-area eclipse run's (the target leaves the
+  // shadow within the hour: the shadow spans 2 asin(R_E / r) = 17.4 deg of the orbit, 1.16 h,
+  // centred on t = 0, so the first ~0.58 h are dark).
+  CHECK(shadow.phi_T_achieved_V[1] == eclipse.phi_T_achieved_V[1]);
+  CHECK(shadow.charging_transition_s[0] == eclipse.charging_transition_s[0]);
+  CHECK(shadow.stats.charging_beam_energy_J != lit.stats.charging_beam_energy_J);
+  // Sunlit: more beam power to hold the target (its photoemission); mean beam power above the eclipse run's.
+  std::printf("sunlight from the attitude: beam energy over 1 h lit %.4g J, shadow start %.4g J, eclipse %.4g J\n",
+              lit.stats.charging_beam_energy_J, shadow.stats.charging_beam_energy_J,
+              eclipse.stats.charging_beam_energy_J);
+  CHECK(lit.stats.charging_beam_energy_J > 2 * eclipse.stats.charging_beam_energy_J);
+  // Two sources for one quantity are refused.
+  Scenario both = s;
+  both.charging_sunlit_area_T_m2 = 24.0;
+  CHECK_THROWS_WITH(validate(both), Catch::Contains("charging_sunlit_area_T_m2"));
 }

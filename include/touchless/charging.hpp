@@ -244,4 +244,17 @@ struct Equilibrium {
 //! potential, and the coupling is cooperative, docs/charging.md §3); searches |phi| <= bound_V.
 Equilibrium equilibrium(const System& sys, double bound_V = 1e8);
 
+//! [m^2] Projected area seen from the Sun of boxes (face-area sums A_x, A_y, A_z per axis)
+//! along the unit direction u: sum_k |u_k| A_k (docs/charging.md §6; mutual shadowing of the
+//! boxes is ignored, a bound). The largest value over all directions is |A|.
+double projected_area_m2(const Eigen::Vector3d& face_areas_m2, const Eigen::Vector3d& u);
+//! [m^2] Face-area sums (A_x, A_y, A_z) of the box-and-panel target (bus cube and panel).
+Eigen::Vector3d box_and_panel_face_areas_m2();
+//! [m^2] Projected area of a closed right circular cylinder (axis z) along the unit u.
+double cylinder_projected_area_m2(double diameter_m, double length_m, const Eigen::Vector3d& u);
+//! True if a craft at r_N [m] from the Earth's centre is in its cylindrical shadow for the
+//! unit Sun direction sun_N (behind the Earth and within R_E of the Sun line).
+bool in_earth_shadow(const Eigen::Vector3d& r_N_m, const Eigen::Vector3d& sun_N);
+inline constexpr double kEarthRadiusM = 6.378137e6;
+
 }  // namespace touchless::charging

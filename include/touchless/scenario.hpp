@@ -142,6 +142,8 @@ struct Scenario {
   double charging_sunlit_area_S_m2 = 0.0;  //!< [m^2] servicer sunlit area (0: eclipse)
   double charging_sunlit_area_T_m2 = 0.0;  //!< [m^2] target sunlit area (0: eclipse)
   double charging_area_T_m2 = 108.4;       //!< [m^2] target collecting area (box-and-panel)
+  std::optional<Eigen::Vector3d> charging_sun_N;  //!< Sun direction in N: sunlight from the attitude
+  bool charging_eclipse = true;            //!< with charging_sun_N: the Earth's shadow over the orbit
   double charging_rtol = 1e-4;             //!< relative tolerance of the per-switch propagation
   // --- Issue 12: potential sensing (docs/charging.md §11); relative errors, 0: exact ---
   double sensing_bias = 0.0;       //!< relative bias of both potential sensors (fraction of |phi|)
@@ -247,6 +249,12 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("charging_sunlit_area_S_m2", &S::charging_sunlit_area_S_m2, "[m^2] servicer projected sunlit area (0: eclipse)");
   v("charging_sunlit_area_T_m2", &S::charging_sunlit_area_T_m2, "[m^2] target projected sunlit area (0: eclipse)");
   v("charging_area_T_m2", &S::charging_area_T_m2, "[m^2] target collecting area (box-and-panel: 108.4)");
+  v("charging_sun_N", &S::charging_sun_N,
+    "direction to the Sun in N (any length): the sunlit areas follow the attitude at each switch (target: its\n"
+    "projected area; servicer: pi R_S^2) instead of charging_sunlit_area_*_m2, which must then be 0;\n"
+    "None: the fixed areas (docs/charging.md §6)");
+  v("charging_eclipse", &S::charging_eclipse,
+    "with charging_sun_N: no sunlight while the target is in the Earth's cylindrical shadow on its orbit");
   v("charging_rtol", &S::charging_rtol,
     "relative tolerance of the per-switch potential propagation, in [1e-10, 1e-2] (atol 1 mV; docs/charging.md §10)");
   v("sensing_bias", &S::sensing_bias,

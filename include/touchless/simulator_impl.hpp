@@ -252,6 +252,7 @@ class Simulator final : public Callbacks {
     const auto wall0 = std::chrono::steady_clock::now();
     if (model_.achieved.on) book_hold_energy(ts, res);
     csys_.C_F = model_.truth_capacitance_F(ts, ys);
+    if (s_.charging_sun_N) set_sunlight(ts, ys);
     csys_.tracking.phi_S_cmd_V = model_.phi_S(ts, ys);
     PotentialSchedule& p = model_.achieved;
     constexpr int N = PotentialSchedule::kNodes;
@@ -311,8 +312,8 @@ class Simulator final : public Callbacks {
     if (s_.charging_reuse_rtol > 0) {
       TransitionMemo& m = memo_[memo_next_];
       memo_next_ = (memo_next_ + 1) % int(memo_.size());
-      m = TransitionMemo{true, phi0, cmd, csys_.C_F, p.dt_s, p.phi_V, st.beam_energy_J, st.emitter_energy_J,
-                         hold_beam_W_, hold_emitter_W_, tr};
+      m = TransitionMemo{true, phi0, cmd, csys_.C_F, sunlit_m2(), p.dt_s, p.phi_V, st.beam_energy_J,
+                         st.emitter_energy_J, hold_beam_W_, hold_emitter_W_, tr};
     }
   }
 
@@ -327,7 +328,8 @@ class Simulator final : public Callbacks {
     for (const TransitionMemo& m : memo_) {
       if (!m.valid || (m.phi0 - phi0).cwiseAbs().maxCoeff() > kChargingAtol_V ||
           (m.cmd - cmd).cwiseAbs().maxCoeff() > kChargingAtol_V ||
-          (m.C_F - csys_.C_F).cwiseAbs().maxCoeff() > s_.charging_reuse_rtol * C_scale)
+          (m.C_F - csys_.C_F).cwiseAbs().maxCoeff() > s_.charging_reuse_rtol * C_scale ||
+          (m.sunlit_m2 - sunlit_m2()).cwiseAbs().maxCoeff() > s_.charging_reuse_rtol * s_.charging_area_T_m2)
         continue;
       p.dt_s = m.dt_s, p.phi_V = m.phi_V;
       p.on = true;
@@ -344,6 +346,29 @@ class Simulator final : public Callbacks {
     }
     return false;
   }
+  //! The sunlit areas at (t, y) from the Sun direction, the attitude and the orbit
+  //! (Scenario::charging_sun_N, docs/charging.md §6), frozen over the horizon like the geometry.
+  void set_sunlight(double t, const State& y) {
+    const Eigen::Vector3d sun_N = s_.charging_sun_N->normalized();
+    bool lit = true;
+    if (s_.charging_eclipse) {
+      // The target on its circular orbit of radius (mu / n^2)^(1/3): along the Hill frame's x at t.
+      const double n = s_.mean_motion_rad_s;
+      const double r_orbit_m = std::cbrt(kMuEarth_m3_s2 / (n * n));
+      lit = !charging::in_earth_shadow(r_orbit_m * dcm_NH(cos_sin(n * t)).col(0), sun_N);
+    }
+    double A_T = 0, A_S = 0;
+    if (lit) {
+      const Eigen::Vector3d sun_B = dcm_BN(normalized(Quat(y.segment<4>(Idx::quat)))) * sun_N;
+      A_T = s_.target == TargetKind::Cylinder
+                ? charging::cylinder_projected_area_m2(kCylinderDiameterM, kCylinderLengthM, sun_B)
+                : charging::projected_area_m2(bp_face_areas_m2_, sun_B);
+      A_S = 3.141592653589793 * s_.servicer_radius_m * s_.servicer_radius_m;
+    }
+    csys_.target.sunlit_area_m2 = A_T;
+    csys_.servicer.sunlit_area_m2 = A_S;
+  }
+  Eigen::Vector2d sunlit_m2() const { return {csys_.servicer.sunlit_area_m2, csys_.target.sunlit_area_m2}; }
   void book_hold_energy(double t, Result& res) {
     if (t > hold_from_s_) {
       res.stats.charging_beam_energy_J += hold_beam_W_ * (t - hold_from_s_);
@@ -433,10 +458,13 @@ class Simulator final : public Callbacks {
 
   // Charging in the loop (Scenario::charging).
   static constexpr double kChargingAtol_V = 1e-3;  // [V] absolute tolerance of the propagations
+  static constexpr double kMuEarth_m3_s2 = 3.986004418e14;
+  const Eigen::Vector3d bp_face_areas_m2_ = charging::box_and_panel_face_areas_m2();
   struct TransitionMemo {
     bool valid = false;
     Eigen::Vector2d phi0, cmd;  // [V] start and command
     Eigen::Matrix2d C_F;        // [F] the frozen capacitance
+    Eigen::Vector2d sunlit_m2;  // [m^2] the sunlit areas (servicer, target)
     std::array<double, PotentialSchedule::kNodes> dt_s;
     std::array<Eigen::Vector2d, PotentialSchedule::kNodes> phi_V;
     double beam_J, emitter_J, hold_beam_W, hold_emitter_W, transition_s;

@@ -42,6 +42,7 @@ SPECIAL = {
     "charging_alpha": 0.5,
     "charging_sunlit_area_S_m2": 3.0,
     "charging_sunlit_area_T_m2": 24.0,
+    "charging_sun_N": [0.6, 0.0, 0.8],
     "sensing_bias": 0.05,
     "sensing_gm_std": 0.05,
     "sensing_white_std": 0.05,
@@ -112,6 +113,11 @@ def _toml_value(v):
     return repr(float(v)) if isinstance(v, float) else str(v)
 
 
+#: Fields whose test value excludes another's: the cylinder excludes offset_mass = x-edge, the
+#: Sun direction the fixed sunlit areas.
+_OWN_FILE = ("target", "charging_sun_N")
+
+
 def test_every_scenario_field_is_reachable_from_toml_and_sweeps(tmp_path):
     lines, table, expected = [], [], {}
     for name, kind, _ in touchless.Scenario.field_info:
@@ -120,13 +126,14 @@ def test_every_scenario_field_is_reachable_from_toml_and_sweeps(tmp_path):
         if kind == "nested":
             table.append("[optimizer]")
             table += [f"{k} = {_toml_value(v)}" for k, v in value.items()]
-        elif name == "target":  # the cylinder excludes offset_mass = x-edge: a file of its own
-            one = tmp_path / "target.toml"
-            one.write_text(f"target = {_toml_value(value)}\n")
-            assert touchless.load_scenario(one).to_dict()["target"] == value
+        elif name in _OWN_FILE:  # excludes another field's test value: a file of its own
+            one = tmp_path / f"{name}.toml"
+            one.write_text(f"{name} = {_toml_value(value)}\n")
+            got = touchless.load_scenario(one).to_dict()[name]
+            assert np.allclose(got, value) if isinstance(value, list) else got == value, name
         else:
             lines.append(f"{name} = {_toml_value(value)}")
-        if name != "target":
+        if name not in _OWN_FILE:
             expected[name] = value
         # a sweep over the field: the plan accepts it and its run is valid
         runs = plan(grid={name: [value]})

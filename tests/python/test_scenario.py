@@ -71,6 +71,8 @@ MODEL_DEFAULTS = {
     "charging_sunlit_area_S_m2": 0.0,
     "charging_sunlit_area_T_m2": 0.0,
     "charging_area_T_m2": 108.4,
+    "charging_sun_N": None,
+    "charging_eclipse": True,
     "charging_rtol": 1e-4,
     "sensing_bias": 0.0,
     "sensing_gm_std": 0.0,
@@ -128,7 +130,7 @@ def test_python_presets_equal_cpp_presets_every_field(name):
 def test_field_names_cover_to_dict():
     s = touchless.Scenario()
     assert tuple(s.to_dict()) == touchless.Scenario.field_names
-    assert len(touchless.Scenario.field_names) == 66  # + integrator, servicer_spheres; + 12 charging_*, 5 sensing_*
+    assert len(touchless.Scenario.field_names) == 68  # + integrator, servicer_spheres; + 14 charging_*, 5 sensing_*
     assert touchless.OrbitOptimizerSettings.field_names == (
         "r_star_m",
         "upper_bound_m",
