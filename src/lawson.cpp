@@ -268,7 +268,9 @@ class LawsonDp5 final : public Integrator {
       ++fails_;
       const double fac = std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -0.2)) : 0.2;
       h_ = quantize(h * fac);
-      if (h_ < 1e-12 * std::max(1.0, std::abs(t_))) {
+      // Written to be false for a NaN step too (a state out of the double range gives one:
+      // the loop never ended, found by fuzz_simulate).
+      if (!(h_ >= 1e-12 * std::max(1.0, std::abs(t_)))) {
         flag = kTooSmall;
         return false;
       }
@@ -277,7 +279,8 @@ class LawsonDp5 final : public Integrator {
   double initial_step() const {
     const State w = (rtol_ * y_.cwiseAbs() + atol_).cwiseInverse();
     const double d0 = y_.cwiseProduct(w).norm(), d1 = f_.cwiseProduct(w).norm();
-    const double h = (d0 > 1e-5 && d1 > 1e-5) ? 0.01 * d0 / d1 : 1e-3;
+    double h = (d0 > 1e-5 && d1 > 1e-5) ? 0.01 * d0 / d1 : 1e-3;
+    if (!(h > 0 && std::isfinite(h))) h = 1e-3;  // a non-finite state: the first attempt fails cleanly
     return quantize(std::min(h, std::min(max_step_, 1.0)));
   }
   //! The last step's dense output at t in [t0_, t_]: DOPRI5's order-4 extension for the

@@ -100,3 +100,29 @@ TEST_CASE("fuzz_simulate: a dwell or control period below the event loop's resol
   s.control_period_s = 1e-3;  // 1 ms is the floor for short runs
   CHECK_NOTHROW(validate(s));
 }
+
+TEST_CASE("fuzz_simulate: a reference orbit out of the double range fails the run, not with a bare NumericalError",
+          "[simulator][fuzz]") {
+  // Found by fuzz_simulate (corpus/fuzz_simulate/orbit-beyond-double-range): a custom X_r
+  // whose along-track offset put the servicer ~1e117-1e308 m away passed validate (no
+  // contact); the first switching-function evaluation at t = 0 overflowed the MSM and its
+  // NumericalError escaped simulate(); in the g++ build the same orbit hung Lawson-DP5 (a NaN
+  // step size). Any model error in the run is now a SimulationError with the samples so far.
+  Scenario s = preset("fig8-lf");
+  s.orbit = OrbitKind::Custom;
+  s.X_r_m << 9.280055473841724, 0, 0, -3.8369828151755044e+117, -DBL_MAX, 0;  // r(0) as found
+  s.hours = 0.1;
+  try {
+    simulate(s);
+    FAIL("the run did not fail");
+  } catch (const SimulationError& e) {
+    // Where it fails depends on the rounding of the first evaluation (clang's fuzz build: the
+    // MSM at t = 0; g++ -O3: the first step, whose non-finite error estimate used to loop
+    // forever in Lawson-DP5's step-size control, now STEP_TOO_SMALL).
+    const std::string what = e.what();
+    INFO(what);
+    CHECK((what.find("MSM result not finite") != std::string::npos || what.find("STEP_TOO_SMALL") != std::string::npos));
+    CHECK(e.partial().size() <= 1);
+    CHECK_FALSE(e.partial().completed);
+  }
+}

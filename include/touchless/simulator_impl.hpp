@@ -74,11 +74,19 @@ class Simulator final : public Callbacks {
     allocate(res, n_samples);
 
     State y = initial_state();
-    if (model_.sensing_on()) {
-      readings_ = ReadingErrors(s_);
-      model_.sensing_error = readings_.read(0.0);
+    try {
+      if (model_.sensing_on()) {
+        readings_ = ReadingErrors(s_);
+        model_.sensing_error = readings_.read(0.0);
+      }
+      model_.sign = s_.potentials_on ? model_.optimal_sign(0.0, y) : 1.0;
+    } catch (const std::exception& e) {
+      // The first evaluation of the control model (found by fuzz_simulate: a reference orbit
+      // 1e308 m away overflowed the MSM here and the NumericalError escaped the run).
+      truncate(res, 0);
+      res.error = std::string("at t = 0: ") + e.what();
+      throw SimulationError(res.error, std::move(res));
     }
-    model_.sign = s_.potentials_on ? model_.optimal_sign(0.0, y) : 1.0;
     const bool continuous = s_.timing == ControlTiming::Continuous && s_.potentials_on;
     const bool sampled = s_.timing == ControlTiming::Sampled && s_.potentials_on;
     // Charging horizon: the dwell (continuous) or the control period (sampled).
@@ -135,6 +143,10 @@ class Simulator final : public Callbacks {
     };
 
     long iterations = 0;
+    // Any error of the model inside the loop (the switching function's MSM evaluation at a
+    // dwell end or a sample, outside the integrator's own guard) ends the run as a failure
+    // with the samples computed so far, not as a bare exception.
+    try {
     while (k < n_samples) {
       // The wall budget also between output samples: a loop of events that do not advance
       // time (found by fuzz_simulate) must not outlive it.
@@ -214,6 +226,11 @@ class Simulator final : public Callbacks {
           }
         }
       }
+    }
+    } catch (const SimulationError&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail("at t = " + detail::to_str(t) + " s: " + e.what());
     }
     finish(res, k, integ, wall0);
     res.completed = true;
