@@ -298,7 +298,7 @@ class Simulator final : public Callbacks {
       p.phi_V[k] = phi;
       // Settled: at the present rate the rest of the horizon moves neither potential by a
       // tenth of the propagation's atol; the approach to an equilibrium only slows, so the
-      // remaining nodes hold phi (a third of the propagations' steps were spent there).
+      // remaining nodes hold phi (6 % of the steps on fig8 at rtol 1e-6).
       if (!settled && k < N - 1) {
         const Eigen::Vector2d rate = P * charging::currents(csys_, phi[0], phi[1]).total_A();
         settled = (rate.cwiseAbs() * (horizon_s_ - p.dt_s[k])).maxCoeff() <= 0.1 * kChargingAtol_V;
@@ -327,8 +327,15 @@ class Simulator final : public Callbacks {
     }
     transitions_.push_back(tr);  // one per switch, amortised; not the right-hand side
     if (s_.charging_reuse_rtol > 0) {
-      TransitionMemo& m = memo_[memo_next_];
-      memo_next_ = (memo_next_ + 1) % int(memo_.size());
+      // A stale entry of the same transition (its capacitance drifted) is replaced; else the
+      // older slot, so that the two transitions of the sliding phase keep one slot each.
+      int slot = -1;
+      for (int i = 0; i < int(memo_.size()); ++i)
+        if (memo_[i].valid && (memo_[i].phi0 - phi0).cwiseAbs().maxCoeff() <= kChargingAtol_V &&
+            (memo_[i].cmd - cmd).cwiseAbs().maxCoeff() <= kChargingAtol_V)
+          slot = i;
+      if (slot < 0) slot = memo_next_, memo_next_ = (memo_next_ + 1) % int(memo_.size());
+      TransitionMemo& m = memo_[slot];
       m = TransitionMemo{true, phi0, cmd, csys_.C_F, sunlit_m2(), p.dt_s, p.phi_V, st.beam_energy_J,
                          st.emitter_energy_J, hold_beam_W_, hold_emitter_W_, tr};
     }
