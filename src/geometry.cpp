@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "touchless/errors.hpp"
 #include "touchless/mass.hpp"
@@ -55,6 +56,23 @@ double min_reference_separation_m(const Vector6d& X, double n, double duration_s
   return d_best;
 }
 
+//! The largest |r| [m] of the reference orbit over the run, on the sampling of
+//! min_reference_separation_m (NaN if a position is not finite).
+double max_reference_distance_m(const Vector6d& X, double n, double duration_s) {
+  const double period = 2 * M_PI / n;
+  const double span = X[2] == 0.0 ? std::min(period, duration_s) : duration_s;
+  const long m = std::clamp<long>(static_cast<long>(std::ceil(span / period * 360)), 360, 200000);
+  double d_max = 0;
+  for (long k = 0; k <= m; ++k) {
+    Eigen::Vector3d r, v;
+    lroe_to_rv(X, n, span * double(k) / double(m), r, v);
+    const double d = r.norm();
+    if (!std::isfinite(d) || !v.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+    d_max = std::max(d_max, d);
+  }
+  return d_max;
+}
+
 GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
   GeometryCheck g;
   g.target_bound_m = target_bounding_radius_m(s);
@@ -71,6 +89,16 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
               : s.orbit == OrbitKind::Optimized ? "optimizer.r_star_m (optimized X_r)"
                                                 : "optimizer.r_star_m (lead-follower X_r)";
     g.min_separation_m = min_reference_separation_m(X, s.mean_motion_rad_s, s.hours * 3600.0, &g.at_time_s);
+    // The linearised relative motion holds for |r| << the orbit radius (mu / n^2)^(1/3); an orbit
+    // far beyond it (found by fuzz_simulate: 1e117-1e308 m, whose state overflowed to NaN in
+    // the first rotation) is refused here, with the largest |r| over the run.
+    const double r_orbit_m = std::cbrt(3.986004418e14 / (s.mean_motion_rad_s * s.mean_motion_rad_s));
+    const double r_max_m = max_reference_distance_m(X, s.mean_motion_rad_s, s.hours * 3600.0);
+    if (!(r_max_m <= 0.1 * r_orbit_m))
+      throw InvalidInput(g.field, "[" + to_str(X.transpose()) + "] m",
+                         "the reference orbit reaches |r| = " + to_str(r_max_m) +
+                             " m, beyond the linearised relative motion (at most 10% of the orbit radius " +
+                             to_str(r_orbit_m) + " m)");
     what = "the reference orbit X_r = [" + to_str(X.transpose()) + "] m at t = " + to_str(g.at_time_s) + " s";
   } else {
     g.field = "optimizer.r_star_m";

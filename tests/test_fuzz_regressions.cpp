@@ -101,28 +101,23 @@ TEST_CASE("fuzz_simulate: a dwell or control period below the event loop's resol
   CHECK_NOTHROW(validate(s));
 }
 
-TEST_CASE("fuzz_simulate: a reference orbit out of the double range fails the run, not with a bare NumericalError",
-          "[simulator][fuzz]") {
-  // Found by fuzz_simulate (corpus/fuzz_simulate/orbit-beyond-double-range): a custom X_r
-  // whose along-track offset put the servicer ~1e117-1e308 m away passed validate (no
-  // contact); the first switching-function evaluation at t = 0 overflowed the MSM and its
-  // NumericalError escaped simulate(); in the g++ build the same orbit hung Lawson-DP5 (a NaN
-  // step size). Any model error in the run is now a SimulationError with the samples so far.
+TEST_CASE("fuzz_simulate: a reference orbit out of the double range is refused by validate", "[scenario][fuzz]") {
+  // Found by fuzz_simulate twice (corpus/fuzz_simulate/orbit-beyond-double-range and
+  // orbit-state-overflows): a custom X_r far from contact passed validate. At ~1e117-1e308 m the
+  // first switching-function evaluation overflowed the MSM and its NumericalError escaped
+  // simulate() (clang), or Lawson-DP5 looped on a NaN step size (g++); at ~1e308 the initial
+  // state's rotation gave NaN and the partial result held a NaN LROE sample. The run's own
+  // guards were mended (model errors in the run are SimulationErrors; a NaN step is too small),
+  // and validate now refuses any reference orbit beyond the linearised relative motion.
   Scenario s = preset("fig8-lf");
   s.orbit = OrbitKind::Custom;
   s.X_r_m << 9.280055473841724, 0, 0, -3.8369828151755044e+117, -DBL_MAX, 0;  // r(0) as found
   s.hours = 0.1;
-  try {
-    simulate(s);
-    FAIL("the run did not fail");
-  } catch (const SimulationError& e) {
-    // Where it fails depends on the rounding of the first evaluation (clang's fuzz build: the
-    // MSM at t = 0; g++ -O3: the first step, whose non-finite error estimate used to loop
-    // forever in Lawson-DP5's step-size control, now STEP_TOO_SMALL).
-    const std::string what = e.what();
-    INFO(what);
-    CHECK((what.find("MSM result not finite") != std::string::npos || what.find("STEP_TOO_SMALL") != std::string::npos));
-    CHECK(e.partial().size() <= 1);
-    CHECK_FALSE(e.partial().completed);
-  }
+  CHECK_THROWS_WITH(validate(s), Contains("X_r_m") && Contains("linearised relative motion"));
+  CHECK_THROWS_AS(simulate(s), InvalidInput);
+  // The bound is 10% of the orbit radius (4,216 km at GEO): 4,000 km passes, 5,000 km does not.
+  s.X_r_m << 0, 0, 0, 4.0e6, 0, 0;
+  CHECK_NOTHROW(validate(s));
+  s.X_r_m << 0, 0, 0, 5.0e6, 0, 0;
+  CHECK_THROWS_WITH(validate(s), Contains("X_r_m"));
 }

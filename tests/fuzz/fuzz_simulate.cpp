@@ -4,6 +4,7 @@
 // InvalidInput / SimulationError (whose partial result is finite too): never a crash, a
 // hang past the wall budget, a NaN or another exception type.
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <functional>
 #include <vector>
@@ -34,7 +35,13 @@ bool finite(const Result& r) {
 }
 
 void check_result(const Result& r, const Scenario& s, bool partial) {
-  if (!finite(r)) violated(partial ? "partial result finite" : "result finite");
+  if (!finite(r)) {
+    std::fprintf(stderr, "non-finite arrays (t omega quat H T r v phi dV X: %d%d%d%d%d%d%d%d%d%d) after: %s\n",
+                 r.t_s.allFinite(), r.omega_BN_B.allFinite(), r.quat_BN.allFinite(), r.H_N.allFinite(),
+                 r.T_J.allFinite(), r.r_H_m.allFinite(), r.v_H_m_s.allFinite(), r.phi_S_V.allFinite(),
+                 r.dV_m_s.allFinite(), r.X_m.allFinite(), r.error.c_str());
+    violated(partial ? "partial result finite" : "result finite");
+  }
   const Eigen::Index n = r.size();
   if (!partial && (!r.completed || n < 2)) violated("completed result with samples", double(n));
   if (partial && r.error.empty()) violated("partial result names its error");
