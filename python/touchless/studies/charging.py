@@ -108,6 +108,17 @@ def charging_cases(
     return rows
 
 
+def _charging_grid(light: str, plasmas: Sequence[str]) -> dict[str, list[Any]]:
+    """The sweep grid of charging runs in one light (it sets two fields) over the plasmas."""
+    lit = light == "sunlit"
+    return {
+        "charging": [True],
+        "charging_sunlit_area_T_m2": [SUNLIT_T_M2 if lit else 0.0],
+        "charging_sunlit_area_S_m2": [math.pi * SERVICER_R_M**2 if lit else 0.0],
+        "charging_plasma": list(plasmas),
+    }
+
+
 def _T_at(hours: np.ndarray, ratio: np.ndarray, h: float) -> float:
     return float(np.interp(h, hours, ratio)) if hours[-1] >= h - 1e-9 else math.nan
 
@@ -162,16 +173,9 @@ def charging(
     ideal = settings.sweep(base, grid={"charging": [False]}, out=det_table, metrics=metrics).iloc[0].to_dict()
     engine = []
     for light in lights:
-        lit = light == "sunlit"
         d = settings.sweep(
             base,
-            grid={
-                "charging": [True],
-                "charging_sunlit_area_T_m2": [SUNLIT_T_M2 if lit else 0.0],
-                "charging_sunlit_area_S_m2": [math.pi * SERVICER_R_M**2 if lit else 0.0],
-                "charging_plasma": list(plasmas),
-                "charging_I_beam_max_A": currents_A,
-            },
+            grid={**_charging_grid(light, plasmas), "charging_I_beam_max_A": currents_A},
             out=det_table,
             metrics=metrics,
         )
@@ -195,19 +199,11 @@ def charging(
     if levels:
         I_top = max(currents_A)
         for light in lights:
-            lit = light == "sunlit"
             for level in levels:
                 d = settings.sweep(
                     base,
-                    grid={
-                        "charging": [True],
-                        "charging_sunlit_area_T_m2": [SUNLIT_T_M2 if lit else 0.0],
-                        "charging_sunlit_area_S_m2": [math.pi * SERVICER_R_M**2 if lit else 0.0],
-                        "charging_plasma": list(plasmas),
-                        "charging_I_beam_max_A": [I_top],
-                        "sensing_gm_std": [level],
-                        "sensing_white_std": [level],
-                    },
+                    grid={**_charging_grid(light, plasmas), "charging_I_beam_max_A": [I_top],
+                          "sensing_gm_std": [level], "sensing_white_std": [level]},
                     out=det_table,
                     metrics=metrics,
                 )
