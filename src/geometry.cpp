@@ -79,9 +79,24 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
   g.servicer_radius_m = s.servicer_radius_m;
   g.contact_m = g.target_bound_m + g.servicer_radius_m;
   std::string what;  // how the minimum separation arises, for the message
+  // The linearised relative motion and the LROE outputs hold for |r| << the orbit radius
+  // (mu / n^2)^(1/3): an offset or orbit far beyond it (found by fuzz_simulate: 1e117-1e308 m,
+  // whose state or LROE output overflowed) is refused, with the largest |r| over the run.
+  const double r_orbit_m = std::cbrt(3.986004418e14 / (s.mean_motion_rad_s * s.mean_motion_rad_s));
+  const auto within_range = [&](double r_max_m, const std::string& field, const std::string& value,
+                                const std::string& what_max) {
+    if (!(r_max_m <= 0.1 * r_orbit_m))
+      throw InvalidInput(field, value,
+                         what_max + " = " + to_str(r_max_m) +
+                             " m, beyond the linearised relative motion (at most 10% of the orbit radius " +
+                             to_str(r_orbit_m) + " m)");
+  };
   if (s.relative_motion == RelativeMotion::FixedInertial) {
     g.field = "fixed_offset_N_m";
     g.min_separation_m = s.fixed_offset_N_m.norm();
+    // The fixed offset's LROE output X_m (found by fuzz_simulate: an offset of 1.8e308 m gave inf).
+    within_range(g.min_separation_m, g.field, "[" + to_str(s.fixed_offset_N_m.transpose()) + "] m",
+                 "the offset has |r|");
     what = "the fixed inertial offset |fixed_offset_N_m|";
   } else if (X_r || s.orbit == OrbitKind::Custom) {
     const Vector6d X = X_r ? *X_r : s.X_r_m;
@@ -89,16 +104,8 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
               : s.orbit == OrbitKind::Optimized ? "optimizer.r_star_m (optimized X_r)"
                                                 : "optimizer.r_star_m (lead-follower X_r)";
     g.min_separation_m = min_reference_separation_m(X, s.mean_motion_rad_s, s.hours * 3600.0, &g.at_time_s);
-    // The linearised relative motion holds for |r| << the orbit radius (mu / n^2)^(1/3); an orbit
-    // far beyond it (found by fuzz_simulate: 1e117-1e308 m, whose state overflowed to NaN in
-    // the first rotation) is refused here, with the largest |r| over the run.
-    const double r_orbit_m = std::cbrt(3.986004418e14 / (s.mean_motion_rad_s * s.mean_motion_rad_s));
-    const double r_max_m = max_reference_distance_m(X, s.mean_motion_rad_s, s.hours * 3600.0);
-    if (!(r_max_m <= 0.1 * r_orbit_m))
-      throw InvalidInput(g.field, "[" + to_str(X.transpose()) + "] m",
-                         "the reference orbit reaches |r| = " + to_str(r_max_m) +
-                             " m, beyond the linearised relative motion (at most 10% of the orbit radius " +
-                             to_str(r_orbit_m) + " m)");
+    within_range(max_reference_distance_m(X, s.mean_motion_rad_s, s.hours * 3600.0), g.field,
+                 "[" + to_str(X.transpose()) + "] m", "the reference orbit reaches |r|");
     what = "the reference orbit X_r = [" + to_str(X.transpose()) + "] m at t = " + to_str(g.at_time_s) + " s";
   } else {
     g.field = "optimizer.r_star_m";

@@ -121,3 +121,22 @@ TEST_CASE("fuzz_simulate: a reference orbit out of the double range is refused b
   s.X_r_m << 0, 0, 0, 5.0e6, 0, 0;
   CHECK_THROWS_WITH(validate(s), Contains("X_r_m"));
 }
+
+TEST_CASE("fuzz_simulate: a fixed inertial offset out of the double range is refused by validate", "[scenario][fuzz]") {
+  // Found by fuzz_simulate (corpus/fuzz_simulate/fixed-offset-overflows): fig10 in deep space
+  // with fixed_offset_N_m = (DBL_MAX, -17.2, -21.8) m ran to completion, and its LROE output
+  // X_m (the fixed offset in the Hill frame of the mean motion) was inf/NaN at every sample.
+  Scenario s = preset("fig10");
+  s.relative_motion = RelativeMotion::FixedInertial;
+  s.fixed_offset_N_m << DBL_MAX, -17.171, -21.804;
+  s.hours = 0.05;
+  CHECK_THROWS_WITH(validate(s), Contains("fixed_offset_N_m") && Contains("linearised relative motion"));
+  CHECK_THROWS_AS(simulate(s), InvalidInput);
+  // The same bound as the reference orbit: 10% of the orbit radius (4,216 km at GEO).
+  s.fixed_offset_N_m << 0, 4.0e6, 0;
+  CHECK_NOTHROW(validate(s));
+  const Result r = simulate(s);
+  CHECK(r.X_m.allFinite());
+  s.fixed_offset_N_m << 0, 5.0e6, 0;
+  CHECK_THROWS_WITH(validate(s), Contains("fixed_offset_N_m"));
+}
