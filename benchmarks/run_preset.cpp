@@ -2,7 +2,7 @@
 //
 //   build/benchmarks/touchless_run_preset fig8 [--hours 240] [--truth-spheres 3]
 //       [--control-spheres 3] [--sampled DT] [--dwell S] [--rtol R] [--erk-handover N] [--repeat K]
-//       [--integrator cvode-bdf+erk|lawson-dp5] [--charging eclipse|sunlit]
+//       [--integrator cvode-bdf+erk|lawson-dp5] [--charging eclipse|sunlit] [--charging-transitions averaged|resolved]
 // (--charging: the charging dynamics in the loop, quiet plasma, 1 mA beam; sunlit: target
 //  24 m^2 and servicer pi R_S^2 in the Sun, as docs/charging.md §10)
 // (--erk-handover 0: restart CVODE itself at every switch, for comparison)
@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
       else if (k == "--repeat") repeat = std::max(1, int(v));
       else if (k == "--erk-handover") s.erk_handover_steps = int(v);
       else if (k == "--integrator") s.integrator = argv[i + 1];
+      else if (k == "--charging-transitions") s.charging_transitions = argv[i + 1];
       else if (k == "--charging") {
         const std::string light = argv[i + 1];
         if (light != "eclipse" && light != "sunlit") throw InvalidInput("--charging", light, "expected eclipse or sunlit");

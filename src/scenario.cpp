@@ -208,6 +208,8 @@ void validate(const Scenario& s) {
   require_positive("sensing_gm_tau_s", s.sensing_gm_tau_s);
   if (!(s.charging_reuse_rtol >= 0 && s.charging_reuse_rtol <= 1e-2))
     fail("charging_reuse_rtol", s.charging_reuse_rtol, "must be in [0, 1e-2]");
+  if (s.charging_transitions != "averaged" && s.charging_transitions != "resolved")
+    throw InvalidInput("charging_transitions", s.charging_transitions, "unknown mode; known: averaged, resolved");
   require_nonnegative("charging_sunlit_area_S_m2", s.charging_sunlit_area_S_m2);
   require_nonnegative("charging_sunlit_area_T_m2", s.charging_sunlit_area_T_m2);
   if (s.charging_sunlit_area_T_m2 > s.charging_area_T_m2)

@@ -6,6 +6,9 @@
 #include <cstdio>
 
 #include "touchless/charging.hpp"
+#include "touchless/detumble_model.hpp"
+#include "touchless/mass.hpp"
+#include "touchless/msm.hpp"
 #include "touchless/simulator.hpp"
 
 using namespace touchless;
@@ -198,4 +201,125 @@ TEST_CASE("Sunlight from the attitude: projected areas, the Earth's shadow, and 
   Scenario both = s;
   both.charging_sunlit_area_T_m2 = 24.0;
   CHECK_THROWS_WITH(validate(both), Catch::Contains("charging_sunlit_area_T_m2"));
+}
+
+namespace {
+//! A synthetic switch transition on the engine's node grid: phi_S +20 kV -> -20 kV in ~5 ms,
+//! phi_T pulled 800 V off its -20 kV set-point and back.
+PotentialSchedule synthetic_transition(double t0_s, double H_s) {
+  PotentialSchedule p;
+  constexpr int N = PotentialSchedule::kNodes;
+  const double ratio = std::pow(1e7, 1.0 / (N - 2));
+  p.on = true, p.t0_s = t0_s;
+  for (int k = 0; k < N; ++k) {
+    p.dt_s[k] = k == 0 ? 0.0 : k == N - 1 ? H_s : H_s * 1e-7 * std::pow(ratio, k - 1);
+    const double d = p.dt_s[k];
+    p.phi_V[k] = Eigen::Vector2d(20e3 - 40e3 * (1 - std::exp(-d / 2e-3)), -20e3 + 800 * (d / 1e-3) * std::exp(-d / 1e-3));
+  }
+  return p;
+}
+}  // namespace
+
+TEST_CASE("Averaged transitions: W has the table's mean and first moment, its pairs rebuild it", "[charging_loop]") {
+  const double t0 = 7.0, H = 1.0;
+  PotentialSchedule p = synthetic_transition(t0, H);
+  p.set_window_moments();
+  // Independent moments: Simpson's rule on each segment is exact for phi phi^T (quadratic in
+  // time there) and for s phi phi^T (cubic).
+  Eigen::Matrix2d m0 = Eigen::Matrix2d::Zero(), m1 = m0;
+  for (int k = 1; k < PotentialSchedule::kNodes; ++k) {
+    const double a = p.dt_s[k - 1], b = p.dt_s[k], h = b - a;
+    for (const auto& [s_, w] : {std::pair<double, double>{a, 1.0}, {0.5 * (a + b), 4.0}, {b, 1.0}}) {
+      const Eigen::Vector2d phi = p.at(t0 + s_);
+      m0 += (h * w / 6.0) * phi * phi.transpose();
+      m1 += (h * w / 6.0) * s_ * phi * phi.transpose();
+    }
+  }
+  // int_0^H W = H (W0 + W1 / 2), int_0^H s W = H^2 (W0 / 2 + W1 / 3).
+  const Eigen::Matrix2d i0 = H * (p.W0_V2 + p.W1_V2 / 2.0), i1 = H * H * (p.W0_V2 / 2.0 + p.W1_V2 / 3.0);
+  std::printf("averaged window: mean %.6g %.6g %.6g V^2, rel errors %.2g, %.2g\n", m0(0, 0), m0(0, 1), m0(1, 1),
+              (i0 - m0).norm() / m0.norm(), (i1 - m1).norm() / m1.norm());
+  CHECK((i0 - m0).norm() < 1e-12 * m0.norm());
+  CHECK((i1 - m1).norm() < 1e-12 * m1.norm());
+  // The ~5 ms sign change shows in the window's mean of phi_S phi_T: 0.4 % below the held value.
+  CHECK(m0(0, 1) / H < 0.997 * p.phi_V.back()[0] * p.phi_V.back()[1]);
+  for (double s_ : {0.0, 0.003, 0.5, 1.0}) {
+    std::array<Eigen::Vector2d, 2> q;
+    std::array<double, 2> w;
+    const int n = p.window_pairs(t0 + s_, q, w);
+    Eigen::Matrix2d W = Eigen::Matrix2d::Zero();
+    for (int k = 0; k < n; ++k) W += w[k] * q[k] * q[k].transpose();
+    const Eigen::Matrix2d W_ref = p.W0_V2 + p.W1_V2 * (s_ / H);
+    CHECK(n >= 1);
+    CHECK((W - W_ref).norm() < 1e-12 * W_ref.norm());
+  }
+  // A held potential: W is phi phi^T at every time, one pair.
+  PotentialSchedule c = p;
+  c.phi_V.fill(Eigen::Vector2d(-20e3, -20e3));
+  c.set_window_moments();
+  const Eigen::Matrix2d P = Eigen::Vector2d(-20e3, -20e3) * Eigen::Vector2d(-20e3, -20e3).transpose();
+  CHECK((c.W0_V2 - P).norm() < 1e-12 * P.norm());
+  CHECK(c.W1_V2.norm() < 1e-12 * P.norm());
+  std::array<Eigen::Vector2d, 2> q;
+  std::array<double, 2> w;
+  CHECK(c.window_pairs(t0 + 0.4, q, w) == 1);
+}
+
+TEST_CASE("Averaged transitions: the MSM force and torque are quadratic forms in the potentials", "[charging_loop]") {
+  // What the averaged window relies on: sum_k w_k F(p_k) = A : W with A from three
+  // evaluations (polarisation identity), for the engine's 3-sphere model.
+  const MsmInteraction<3> msm(msm_model<3>(box_and_panel().cm_B_m, 3),
+                              SphereSet<1>(VectorN<1>::Constant(2.0), Positions<1>::Zero()));
+  PotentialSchedule p = synthetic_transition(0.0, 1.0);
+  p.set_window_moments();
+  for (const Eigen::Vector3d& r : {Eigen::Vector3d(17.5, 0, 0), Eigen::Vector3d(3, -12, 9)}) {
+    const auto f = [&](double a, double b) {
+      const auto res = msm.evaluate(r, a, b);
+      Eigen::Matrix<double, 6, 1> v;
+      v << res.F_S_B, res.L_T_B;
+      return v;
+    };
+    const auto Fss = f(1, 0), Ftt = f(0, 1), Fst = ((f(1, 1) - Fss - Ftt) / 2).eval();
+    for (double s_ : {0.001, 0.6}) {
+      std::array<Eigen::Vector2d, 2> q;
+      std::array<double, 2> w;
+      const int n = p.window_pairs(s_, q, w);
+      Eigen::Matrix<double, 6, 1> sum = Eigen::Matrix<double, 6, 1>::Zero();
+      for (int k = 0; k < n; ++k) sum += w[k] * f(q[k][0], q[k][1]);
+      const Eigen::Matrix2d W = p.W0_V2 + p.W1_V2 * s_;
+      const Eigen::Matrix<double, 6, 1> ref = W(0, 0) * Fss + 2 * W(0, 1) * Fst + W(1, 1) * Ftt;
+      CHECK((sum - ref).norm() < 1e-9 * ref.norm());
+    }
+  }
+}
+
+TEST_CASE("Averaged transitions: the resolved runs' detumble, without resolving the transitions", "[charging_loop]") {
+  // fig8-lf over 1 h: sunlight with the 600 uA beam (transitions of ~0.1-1 s, the detumble 4 %
+  // short of the ideal one) and with the 1 mA beam (~10 ms transitions).
+  const Scenario s = fig8_lf_1h();
+  const Result ideal = simulate(s);
+  const double dTi = ideal.T_J[0] - ideal.T_J[ideal.size() - 1];
+  for (double I_A : {600e-6, 1e-3}) {
+    Scenario c = sunlit(s, I_A);
+    c.charging_transitions = "resolved";
+    const Result res = simulate(c);
+    c.charging_transitions = "averaged";
+    const Result avg = simulate(c);
+    REQUIRE(res.completed);
+    REQUIRE(avg.completed);
+    const double dTr = res.T_J[0] - res.T_J[res.size() - 1], dTa = avg.T_J[0] - avg.T_J[avg.size() - 1];
+    std::printf("averaged %4.0f uA: dT/dT_ideal resolved %.8f averaged %.8f (diff %.2g of dT); steps %ld -> %ld, "
+                "switches %ld / %ld, window restarts %ld\n",
+                I_A * 1e6, dTr / dTi, dTa / dTi, (dTa - dTr) / dTr, res.stats.steps, avg.stats.steps,
+                res.stats.switches, avg.stats.switches, avg.stats.charging_window_restarts);
+    CHECK(std::abs(dTa - dTr) < 1e-4 * dTr);
+    CHECK(avg.stats.steps < res.stats.steps);
+    CHECK(avg.stats.switches == res.stats.switches);
+    CHECK(res.stats.charging_window_restarts == 0);
+    // The same transitions and energies: only how the dynamics see them differs.
+    CHECK(avg.stats.charging_beam_energy_J == Approx(res.stats.charging_beam_energy_J).epsilon(1e-6));
+  }
+  Scenario bad = sunlit(s, 1e-3);
+  bad.charging_transitions = "smoothed";
+  CHECK_THROWS_WITH(simulate(bad), Catch::Matchers::Contains("charging_transitions"));
 }

@@ -8,6 +8,7 @@
 // stiff: its Jacobian is exact (jac_implicit). The attitude block of the Jacobian omits the
 // small electrostatic coupling (jac_explicit_approx); Newton converges regardless.
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -96,6 +97,51 @@ struct PotentialSchedule {
     }
     const double w = (d - dt_s[lo]) / (dt_s[hi] - dt_s[lo]);
     return (1 - w) * phi_V[lo] + w * phi_V[hi];
+  }
+
+  // Scenario::charging_transitions == "averaged" (docs/charging.md §10): while the window
+  // [t0, t0 + horizon] is open the right-hand side takes, instead of phi(t) phi(t)^T, the
+  // linear W(t) = W0 + W1 (t - t0) / horizon with the same mean and first moment over the
+  // window. Force and torque of a linear conductor model are quadratic forms in
+  // (phi_S, phi_T), so at any geometry they are sums over W's eigen-pairs (at most two
+  // evaluations), and the ~10 ms transition need not be resolved by the integrator. Matching
+  // the first moment places the transition's effect where it happens (near t0): with the
+  // mean alone it acts half a dwell late, an error in T(240 h) five times the transitions'
+  // own effect (measured, fig8 sunlit); what is left is second order in the window.
+  bool window_open = false;
+  Eigen::Matrix2d W0_V2 = Eigen::Matrix2d::Zero(), W1_V2 = Eigen::Matrix2d::Zero();  //!< [V^2]
+  //! Sets W0, W1 from the table: exact moments of the piecewise-linear phi phi^T.
+  void set_window_moments() {
+    Eigen::Matrix2d m0 = Eigen::Matrix2d::Zero(), m1 = m0;  // int phi phi^T ds / H, int s phi phi^T ds / H^2
+    for (int k = 1; k < kNodes; ++k) {
+      const Eigen::Vector2d &a = phi_V[k - 1], &b = phi_V[k];
+      const double h = dt_s[k] - dt_s[k - 1];
+      const Eigen::Matrix2d aa = a * a.transpose(), bb = b * b.transpose(), ab = a * b.transpose() + b * a.transpose();
+      // With phi = (1 - u) a + u b, s = s_a + h u: int_0^1 phi phi^T du and int_0^1 u phi phi^T du.
+      const Eigen::Matrix2d I0 = (aa + bb) / 3.0 + ab / 6.0, I1 = aa / 12.0 + ab / 12.0 + bb / 4.0;
+      m0 += h * I0;
+      m1 += h * (dt_s[k - 1] * I0 + h * I1);
+    }
+    const double H = dt_s[kNodes - 1];
+    m0 /= H, m1 /= H * H;
+    // (1/H) int W = W0 + W1 / 2 = m0 and (1/H^2) int s W = W0 / 2 + W1 / 3 = m1.
+    W1_V2 = 12.0 * m1 - 6.0 * m0;
+    W0_V2 = 4.0 * m0 - 6.0 * m1;
+  }
+  //! W(t) as signed eigen-pairs: W = sum_k w_k p_k p_k^T, w_k = +-1; returns their number.
+  int window_pairs(double t, std::array<Eigen::Vector2d, 2>& p_V, std::array<double, 2>& w) const {
+    const Eigen::Matrix2d W = W0_V2 + W1_V2 * ((t - t0_s) / dt_s[kNodes - 1]);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+    es.computeDirect(W);
+    const double scale = es.eigenvalues().cwiseAbs().maxCoeff();
+    int n = 0;
+    for (int k = 0; k < 2; ++k) {
+      const double l = es.eigenvalues()[k];
+      if (!(std::abs(l) > 1e-15 * scale)) continue;  // below rounding: one evaluation saved
+      p_V[n] = std::sqrt(std::abs(l)) * es.eigenvectors().col(k);
+      w[n++] = l > 0 ? 1.0 : -1.0;
+    }
+    return n;
   }
 };
 
@@ -246,24 +292,32 @@ class DetumbleModel {
       r_B = C_BH * s_.fixed_offset_N_m;
     }
     Eigen::Vector3d L_B = Eigen::Vector3d::Zero(), a_es_H = L_B, a_ff_H = L_B;
-    if (s_.potentials_on) {
-      double phi_S, phi_T = s_.phi_T_V;
-      if (achieved.on) {  // achieved potentials; the feed-forward knows them (no sensing error)
-        const Eigen::Vector2d p = achieved.at(t);
-        phi_S = p[0], phi_T = p[1];
-      } else {
-        phi_S = sign * potential_magnitude(omega_hat(y, C_BN));
-      }
+    // Adds w times the truth's torque and acceleration and the feed-forward at one potential pair.
+    const auto electrostatics = [&](double phi_S, double phi_T, double w) {
       truth_.evaluate(r_B, phi_S, phi_T, truth_res_);
-      L_B = truth_res_.L_T_B;
-      a_es_H = C_BH.transpose() * truth_res_.F_S_B * mass_factor_;
+      L_B += w * truth_res_.L_T_B;
+      const Eigen::Vector3d a_H = C_BH.transpose() * (w * truth_res_.F_S_B) * mass_factor_;
+      a_es_H += a_H;
       if (s_.feedforward && orbit && feedforward_is_truth_) {
-        a_ff_H = a_es_H;  // the same model at the same point: the same force
+        a_ff_H += a_H;  // the same model at the same point: the same force
       } else if (s_.feedforward && orbit) {
         // The feed-forward uses what the controller reads (exact without sensing errors).
         const double fS = phi_S * (1.0 + sensing_error[0]), fT = phi_T * (1.0 + sensing_error[1]);
         control_.evaluate(r_B + cm_error_B_, fS, fT, control_res_);
-        a_ff_H = C_BH.transpose() * control_res_.F_S_B * mass_factor_;
+        a_ff_H += C_BH.transpose() * (w * control_res_.F_S_B) * mass_factor_;
+      }
+    };
+    if (s_.potentials_on) {
+      if (achieved.on && achieved.window_open) {  // charging_transitions "averaged": W(t)
+        std::array<Eigen::Vector2d, 2> p;
+        std::array<double, 2> w;
+        const int n = achieved.window_pairs(t, p, w);
+        for (int k = 0; k < n; ++k) electrostatics(p[k][0], p[k][1], w[k]);
+      } else if (achieved.on) {  // achieved potentials; the feed-forward knows them (no sensing error)
+        const Eigen::Vector2d p = achieved.at(t);
+        electrostatics(p[0], p[1], 1.0);
+      } else {
+        electrostatics(sign * potential_magnitude(omega_hat(y, C_BN)), s_.phi_T_V, 1.0);
       }
     }
     f.segment<4>(Idx::quat) = quat_rate(beta, w) - s_.quat_norm_gain_per_s * (beta.squaredNorm() - 1.0) * beta;

@@ -151,7 +151,10 @@ struct Scenario {
   double sensing_gm_tau_s = 60.0;  //!< [s] correlation time of the Gauss-Markov error
   double sensing_white_std = 0.0;  //!< relative std of the white error, drawn at each reading
   int sensing_seed = 0;            //!< seed of the sensing errors (deterministic)
-  double charging_reuse_rtol = 1e-4;       //!< reuse a transition when C agrees within this (0: never)
+  double charging_reuse_rtol = 1e-3;       //!< reuse a transition when C agrees within this (0: never)
+  //! "averaged": over each horizon the dynamics see the transition's mean of phi phi^T;
+  //! "resolved": the integrator follows phi(t) through the transition (docs/charging.md §10).
+  std::string charging_transitions = "averaged";
 };
 
 //! The fields of Scenario (fields.hpp): v(name, member, doc), the one list the Python
@@ -266,6 +269,10 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("charging_reuse_rtol", &S::charging_reuse_rtol,
     "reuse an earlier switch transition with the same start and command (to 1 mV) when the capacitance\n"
     "matrix agrees within this relative tolerance, in [0, 1e-2]; 0: propagate every switch (docs/charging.md §10)");
+  v("charging_transitions", &S::charging_transitions,
+    "'averaged' (DEFAULT): over each dwell the torque and force are those of the transition's mean\n"
+    "phi phi^T (exact for the frozen geometry; no ms steps); 'resolved': the integrator follows phi(t)\n"
+    "through each transition (docs/charging.md §10)");
 }
 
 //! Throws InvalidInput naming the field and value for any parameter out of range.

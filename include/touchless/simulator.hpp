@@ -43,6 +43,7 @@ struct RunStats {
   long charging_newton_iters = 0;        //!< Newton iterations of the charging propagations
   double charging_wall_s = 0;            //!< [s] wall time of the charging propagations
   long charging_reused = 0;              //!< switch transitions reused (Scenario::charging_reuse_rtol)
+  long charging_window_restarts = 0;     //!< restarts where an averaged window closed without a switch
 };
 
 //! The fields of RunStats (fields.hpp): v(name, member, doc); Result.stats in Python.
@@ -77,6 +78,8 @@ void visit_members(FieldTag<RunStats>, V&& v) {
   v("charging_wall_s", &S::charging_wall_s, "[s] wall time of the charging propagations (charging on)");
   v("charging_reused", &S::charging_reused,
     "switch transitions taken from an earlier identical one within charging_reuse_rtol (charging on)");
+  v("charging_window_restarts", &S::charging_window_restarts,
+    "restarts where an averaged transition window closed without a switch (charging_transitions 'averaged')");
 }
 
 //! Time histories on the output grid (docs/model.md §3-§4) and run statistics.

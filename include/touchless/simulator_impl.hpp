@@ -35,6 +35,7 @@ class Simulator final : public Callbacks {
   Simulator(const Scenario& s, const Vector6d& X_r, Truth truth, Control control, const MassProperties& mp)
       : s_(s), X_r_(X_r), model_(s_, mp, std::move(truth), std::move(control), X_r) {
     charging_ = s_.charging && s_.potentials_on;
+    averaged_ = charging_ && s_.charging_transitions == "averaged";
     if (charging_) setup_charging();
   }
 
@@ -133,7 +134,8 @@ class Simulator final : public Callbacks {
       // The transition's settling time (or the loop's time constant if it does not settle):
       // a step kept from before the switch would be rejected again and again across it
       // (measured: ~10 error-test failures per switch, and a 2e-6 relative error in T(24 h)).
-      if (charging_) integ.limit_next_step(transitions_.back() > 0 ? transitions_.back() : s_.charging_tau_s);
+      if (charging_ && !averaged_)
+        integ.limit_next_step(transitions_.back() > 0 ? transitions_.back() : s_.charging_tau_s);
       res.stats.restart_wall_s += seconds_since(r0);
       ++res.stats.restarts;
       if (continuous) {
@@ -154,7 +156,9 @@ class Simulator final : public Callbacks {
         fail("wall-time budget exceeded at t = " + detail::to_str(t) + " s: " + detail::to_str(seconds_since(wall0)) +
              " s > max_wall_s = " + detail::to_str(s_.max_wall_s));
       const double tout = std::min(double(k) * s_.output_dt_s, tf);
-      const double t_event = in_dwell_ ? dwell_end : next_sample;
+      // An averaged charging window ends at the dwell end or the next sample (the same instant),
+      // or, for the one opened at t = 0, at its own end.
+      const double t_event = std::min(in_dwell_ ? dwell_end : next_sample, window_end_);
       // Events and output times closer than eps are one instant: asking the integrator for
       // a time a few ulps past where it stopped fails (CV_TOO_CLOSE).
       const double eps = 1e-9 * std::max(1.0, std::abs(tout));
@@ -195,15 +199,27 @@ class Simulator final : public Callbacks {
         if (!in_dwell_ && a == Advance::Reached && integ.quiet_point(t, y)) ++res.stats.handovers;
       }
       if (event_first && t >= t_event - eps) {
-        if (in_dwell_) {
+        // Closing an averaged window changes the right-hand side from the mean to the held
+        // potentials: a restart, unless a switch below restarts anyway.
+        const bool window_closed = averaged_ && t >= window_end_ - eps;
+        const long restarts0 = res.stats.restarts;
+        if (window_closed) model_.achieved.window_open = false, window_end_ = kInf;
+        if (in_dwell_ && t >= dwell_end - eps) {
           in_dwell_ = false;
           if (model_.optimal_sign(t, y) != model_.sign) {
             ++res.stats.dwell_holds;
             switch_now(t, y);
           }
-        } else if (sampled) {
+        } else if (sampled && t >= next_sample - eps) {
           next_sample += s_.control_period_s;
           if (model_.optimal_sign(t, y) != model_.sign) switch_now(t, y);
+        }
+        if (window_closed && res.stats.restarts == restarts0) {
+          const auto r0 = Clock::now();
+          integ.restart(t, y);
+          res.stats.restart_wall_s += seconds_since(r0);
+          ++res.stats.restarts;
+          ++res.stats.charging_window_restarts;
         }
       }
       // Budgets and progress, checked on the output grid.
@@ -281,6 +297,7 @@ class Simulator final : public Callbacks {
     const Eigen::Vector2d cmd(csys_.tracking.phi_S_cmd_V, s_.phi_T_V);
     if (reuse_transition(phi0, cmd, p, res)) {
       p.t0_s = ts, p.phi_V[0] = phi0;
+      open_window(ts, false);
       hold_from_s_ = ts + horizon_s_;
       res.stats.charging_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
       return;
@@ -305,6 +322,7 @@ class Simulator final : public Callbacks {
       }
     }
     p.on = true;
+    open_window(ts);
     res.stats.charging_steps += st.steps;
     res.stats.charging_newton_iters += st.newton_iters;
     res.stats.charging_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -336,9 +354,17 @@ class Simulator final : public Callbacks {
           slot = i;
       if (slot < 0) slot = memo_next_, memo_next_ = (memo_next_ + 1) % int(memo_.size());
       TransitionMemo& m = memo_[slot];
-      m = TransitionMemo{true, phi0, cmd, csys_.C_F, sunlit_m2(), p.dt_s, p.phi_V, st.beam_energy_J,
-                         st.emitter_energy_J, hold_beam_W_, hold_emitter_W_, tr};
+      m = TransitionMemo{true, phi0, cmd, csys_.C_F, sunlit_m2(), p.dt_s, p.phi_V, p.W0_V2, p.W1_V2,
+                         st.beam_energy_J, st.emitter_energy_J, hold_beam_W_, hold_emitter_W_, tr};
     }
+  }
+
+  //! charging_transitions "averaged": the window [ts, ts + horizon] of the schedule just set.
+  void open_window(double ts, bool fresh = true) {
+    if (!averaged_) return;
+    if (fresh) model_.achieved.set_window_moments();  // else reuse_transition copied them
+    model_.achieved.window_open = true;
+    window_end_ = ts + horizon_s_;
   }
 
   //! A transition already propagated from the same start to the same command at a capacitance
@@ -356,6 +382,7 @@ class Simulator final : public Callbacks {
           (m.sunlit_m2 - sunlit_m2()).cwiseAbs().maxCoeff() > s_.charging_reuse_rtol * s_.charging_area_T_m2)
         continue;
       p.dt_s = m.dt_s, p.phi_V = m.phi_V;
+      p.W0_V2 = m.W0_V2, p.W1_V2 = m.W1_V2;
       p.on = true;
       res.stats.charging_beam_energy_J += m.beam_J;
       res.stats.charging_emitter_energy_J += m.emitter_J;
@@ -491,11 +518,15 @@ class Simulator final : public Callbacks {
     Eigen::Vector2d sunlit_m2;  // [m^2] the sunlit areas (servicer, target)
     std::array<double, PotentialSchedule::kNodes> dt_s;
     std::array<Eigen::Vector2d, PotentialSchedule::kNodes> phi_V;
+    Eigen::Matrix2d W0_V2, W1_V2;  // the averaged window's moments (charging_transitions "averaged")
     double beam_J, emitter_J, hold_beam_W, hold_emitter_W, transition_s;
   };
   std::array<TransitionMemo, 2> memo_{};  // the two transitions of the sliding phase
   int memo_next_ = 0;
   bool charging_ = false;
+  bool averaged_ = false;  // charging_transitions == "averaged"
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  double window_end_ = kInf;  // [s] end of the open averaged window
   charging::System csys_;
   std::vector<double> transitions_;
   double horizon_s_ = 1.0, hold_beam_W_ = 0, hold_emitter_W_ = 0, hold_from_s_ = 0;

@@ -46,7 +46,8 @@ SPECIAL = {
     "sensing_bias": 0.05,
     "sensing_gm_std": 0.05,
     "sensing_white_std": 0.05,
-    "charging_reuse_rtol": 1e-3,
+    "charging_reuse_rtol": 1e-4,
+    "charging_transitions": "resolved",
 }
 
 

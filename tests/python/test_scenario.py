@@ -79,7 +79,8 @@ MODEL_DEFAULTS = {
     "sensing_gm_tau_s": 60.0,
     "sensing_white_std": 0.0,
     "sensing_seed": 0,
-    "charging_reuse_rtol": 1e-4,
+    "charging_reuse_rtol": 1e-3,
+    "charging_transitions": "averaged",
 }
 
 
@@ -130,7 +131,7 @@ def test_python_presets_equal_cpp_presets_every_field(name):
 def test_field_names_cover_to_dict():
     s = touchless.Scenario()
     assert tuple(s.to_dict()) == touchless.Scenario.field_names
-    assert len(touchless.Scenario.field_names) == 68  # + integrator, servicer_spheres; + 14 charging_*, 5 sensing_*
+    assert len(touchless.Scenario.field_names) == 69  # + integrator, servicer_spheres; + 15 charging_*, 5 sensing_*
     assert touchless.OrbitOptimizerSettings.field_names == (
         "r_star_m",
         "upper_bound_m",
