@@ -4,6 +4,7 @@
 
 #include "bindings.hpp"
 #include "touchless/charging.hpp"
+#include "touchless/mass.hpp"
 
 namespace touchless::python {
 
@@ -156,6 +157,19 @@ void bind_charging(py::module_& parent) {
       },
       py::arg("target_radius_m"), py::arg("target_position_B_m"), py::arg("servicer_radius_m"), py::arg("r_ST_B_m"),
       py::arg("k_c") = kCoulomb, "Two-body MSM capacitance matrix [F] (servicer first).");
+
+  // Sunlit areas (docs/charging.md §6): the laws the engine uses at each switch.
+  m.def("projected_area_m2", &projected_area_m2, py::arg("face_areas_m2"), py::arg("u_B"),
+        "[m^2] sum_k |u_k| A_k: the projected area of boxes with face-pair areas A along the unit direction u.");
+  m.def("box_and_panel_face_areas_m2", &box_and_panel_face_areas_m2,
+        "[m^2] the box-and-panel's face-pair areas (bus + panel) normal to x, y, z of B.");
+  m.def(
+      "cylinder_projected_area_m2",
+      [](const Eigen::Vector3d& u, double diameter_m, double length_m) {
+        return cylinder_projected_area_m2(diameter_m, length_m, u);
+      },
+      py::arg("u_B"), py::arg("diameter_m") = kCylinderDiameterM, py::arg("length_m") = kCylinderLengthM,
+      "[m^2] projected area of the cylinder (axis z of B) along the unit direction u.");
 
   m.attr("elementary_charge_C") = kElementaryCharge_C;
   m.attr("electron_mass_kg") = kElectronMass_kg;

@@ -48,6 +48,7 @@ __all__ = [
     "VoltageEstimator",
     "box_and_panel_sunlit_area_m2",
     "currents",
+    "cylinder_sunlit_area_m2",
     "eclipse_duration_h",
     "equilibrium",
     "in_eclipse",
@@ -162,24 +163,28 @@ def msm_capacitance(
     return np.asarray(_c.msm_capacitance(R, P, float(servicer_radius_m), np.asarray(r_ST_B_m, dtype=float), k_c))
 
 
-def box_and_panel_sunlit_area_m2(sun_B: Sequence[float], bus_edge_m: float = 3.0,
-                                 panel_m: tuple[float, float, float] = (3.0, 0.2, 8.5)) -> float:
-    """[m^2] projected area seen from the Sun of the box-and-panel target (docs/model.md §1): the bus
-    cube and the panel plate (x, y, z edges) as boxes, ``sun_B`` the Sun direction in B. The panel
-    stands on the bus top and is flush with its +y face, so the two do not shadow each other except
-    where the panel's -y face lies against the bus's +y face (not counted: it is inside the union).
-    Each box shows sum_k |s_k| A_k over its face pairs; the overlap of the two silhouettes is ignored
-    (a bound on the lit area that errs by at most the 3 m x 0.2 m footprint)."""
+def _sun_unit(sun_B: Sequence[float]) -> np.ndarray:
     s = np.asarray(sun_B, dtype=float).reshape(3)
     n = float(np.linalg.norm(s))
     if not (n > 0 and math.isfinite(n)):
         raise ValueError(f"sun_B = {list(s)!r}: must be a finite non-zero direction")
-    s = np.abs(s / n)
-    a = bus_edge_m
-    bus = a * a * (s[0] + s[1] + s[2])
-    px, py, pz = panel_m
-    panel = py * pz * s[0] + px * pz * s[1] + px * py * s[2]
-    return float(bus + panel)
+    return s / n
+
+
+def box_and_panel_sunlit_area_m2(sun_B: Sequence[float]) -> float:
+    """[m^2] projected area seen from the Sun of the box-and-panel target (docs/model.md §1),
+    ``sun_B`` the Sun direction in B: the engine's own law (``charging::projected_area_m2`` of
+    the bus and panel face areas, docs/charging.md §6), sum_k |s_k| A_k over the two boxes'
+    face pairs. The overlap of the two silhouettes is ignored (a bound on the lit area that
+    errs by at most the 3 m x 0.2 m footprint)."""
+    return float(_c.projected_area_m2(_c.box_and_panel_face_areas_m2(), _sun_unit(sun_B)))
+
+
+def cylinder_sunlit_area_m2(sun_B: Sequence[float]) -> float:
+    """[m^2] projected area seen from the Sun of the cylindrical rocket body (docs/fields.md),
+    axis along z in B: the engine's ``charging::cylinder_projected_area_m2``,
+    D L sin(angle to the axis) + pi D^2 / 4 |cos|."""
+    return float(_c.cylinder_projected_area_m2(_sun_unit(sun_B)))
 
 
 # --- GEO plasma presets (docs/charging.md §6 gives the sources) ---

@@ -100,6 +100,18 @@ def test_box_and_panel_sunlit_area_from_the_sun_direction():
     assert diag == pytest.approx((27.0 + 0.2 * 8.5 + 3.0 * 8.5 + 0.6) / math.sqrt(3))
     with pytest.raises(ValueError, match="sun_B"):
         A([0, 0, 0])
+    assert A([0, 2, 0]) == A([0, 1, 0])  # any length
+
+
+def test_cylinder_sunlit_area_from_the_sun_direction():
+    A = charging.cylinder_sunlit_area_m2
+    D, L = 3.0, 9.0  # the rocket body (docs/fields.md)
+    assert A([1, 0, 0]) == pytest.approx(D * L)  # side-on
+    assert A([0, 0, -1]) == pytest.approx(math.pi * D * D / 4)  # end-on
+    c = math.cos(math.radians(30))
+    assert A([math.sin(math.radians(30)), 0, c]) == pytest.approx(D * L * 0.5 + math.pi * D * D / 4 * c)
+    with pytest.raises(ValueError, match="sun_B"):
+        A([math.nan, 0, 1])
 
 
 def test_presets_order_by_eclipse_charging():
