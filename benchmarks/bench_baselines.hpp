@@ -124,4 +124,59 @@ class FullMsm {
   VecA diag_, e0_, e1_;
 };
 
+//! The floor of the Schur path for what the reference simulator's update computes: charges,
+//! F and L only, no SS/ST/TT decomposition (1 servicer sphere, 3 target spheres; the same
+//! input, overlap, pivot and finiteness checks). Measures how much of an evaluation is the
+//! decomposition and how much the dependent chain sqrt -> 1/d -> M c -> sigma -> 1/sigma.
+class TotalsOnlyMsm3 {
+ public:
+  struct Result {
+    Eigen::Vector3d F_T_B, L_T_B, F_S_B, q_T;
+    double q_S = 0;
+  };
+  TotalsOnlyMsm3(const SphereSet<3>& target, const SphereSet<1>& servicer, double k_c = kCoulomb,
+                 double rcond_min = kRcondMin)
+      : rho_(target.r_B()), R_T_(target.radius()), R_S_(servicer.radius()[0]), inv_k_(1.0 / k_c), rcond_min_(rcond_min) {
+    M_ = detail::self_elastance(target).inverse();
+    w_ = M_ * Eigen::Vector3d::Ones();
+  }
+  void evaluate(const Eigen::Vector3d& r_ST_B, double phi_S, double phi_T, Result& o) const {
+    if (!(r_ST_B.allFinite() && std::abs(phi_S) <= kPhiMaxAbs && std::abs(phi_T) <= kPhiMaxAbs))
+      throw InvalidInput("r_ST_B, phi", "non-finite", "bad input");
+    Eigen::Vector3d c;
+    bool overlap = false;
+    for (int i = 0; i < 3; ++i) {
+      const double d2 = (rho_.col(i) - r_ST_B).squaredNorm(), t = R_T_[i] + R_S_;
+      overlap |= !(d2 > t * t);
+      c[i] = d2;
+    }
+    if (overlap) throw InvalidInput("r_ST_B", "overlap", "servicer overlaps the target");
+    for (int i = 0; i < 3; ++i) c[i] = 1.0 / std::sqrt(c[i]);
+    const Eigen::Vector3d g = M_ * c;
+    const double sigma = 1.0 / R_S_ - c.dot(g), u = c.dot(w_);
+    if (!(sigma * R_S_ > rcond_min_)) throw NumericalError("ill-conditioned");
+    // k q_S = x_S, k q_i = x_i = phi_T w_i - g_i x_S; F_T = (x_S / k) sum x_i c_i^3 d_i.
+    const double x_S = (phi_S - phi_T * u) / sigma;
+    const Eigen::Vector3d x = phi_T * w_ - g * x_S;
+    Eigen::Vector3d A = Eigen::Vector3d::Zero(), P = A;
+    for (int i = 0; i < 3; ++i) {
+      const double a = x[i] * c[i] * c[i] * c[i];
+      A += a * (rho_.col(i) - r_ST_B);
+      P += a * rho_.col(i);
+    }
+    o.q_S = x_S * inv_k_;
+    o.q_T = x * inv_k_;
+    o.F_T_B = o.q_S * A;
+    o.L_T_B = o.q_S * r_ST_B.cross(P);  // rho_i x (rho_i - p) = p x rho_i
+    o.F_S_B = -o.F_T_B;
+    const Eigen::Vector3d FL = o.F_T_B + o.L_T_B;
+    if (!std::isfinite((o.q_S + o.q_T.sum()) + ((FL.x() + FL.y()) + FL.z()))) throw NumericalError("not finite");
+  }
+
+ private:
+  Eigen::Matrix3d rho_, M_;
+  Eigen::Vector3d R_T_, w_;
+  double R_S_, inv_k_, rcond_min_;
+};
+
 }  // namespace touchless::bench

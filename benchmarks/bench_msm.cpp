@@ -9,6 +9,8 @@
 //     Eigen::PartialPivLU / explicit inverse, two solves, the same sums and checks.
 //  c. BM_Schur_Fixed<N> (N = 1, 2, 3), BM_Schur_Dynamic/N and BM_FullLLT_Dynamic/N
 //     (N = 1, 2, 3, 10, 30, 100): scaling with the target sphere count.
+//  d. BM_Msm3_TotalsOnly: charges, F and L without the decomposition (what the reference
+//     simulator's update computes), the floor of the Schur path (bench_baselines.hpp).
 // Every iteration takes the next position of a 64-entry ring at 17.5 m (bench_common.hpp).
 // Before running, main() checks that every variant agrees with the engine.
 #include <benchmark/benchmark.h>
@@ -138,6 +140,15 @@ bool check_all() {
     full.evaluate<Solve::Inverse>(r, kPhiS, kPhiT, o);
     report("FullInverse<3>", result_diff(o, ref), 1e-10);
   }
+  const TotalsOnlyMsm3 totals(paper_target<3>(), servicer());
+  for (const auto& r : ring()) {
+    const auto ref = engine.evaluate(r, kPhiS, kPhiT);
+    TotalsOnlyMsm3::Result o;
+    totals.evaluate(r, kPhiS, kPhiT, o);
+    report("TotalsOnly<3>", std::max({(o.F_T_B - ref.F_T_B).norm() / ref.F_T_B.norm(),
+                                      (o.L_T_B - ref.L_T_B).norm() / ref.L_T_B.norm(),
+                                      std::abs(o.q_S - ref.q_S[0]) / std::abs(ref.q_S[0])}), 1e-12);
+  }
   ok = check_inline(engine) && ok;
   for (int n : {1, 2, 3, 10, 30, 100}) {
     const MsmInteraction<Eigen::Dynamic> dyn(generated_target(n), servicer());
@@ -155,7 +166,20 @@ bool check_all() {
 }  // namespace
 
 // a
+void BM_Msm3_TotalsOnly(benchmark::State& state) {
+  const TotalsOnlyMsm3 msm(paper_target<3>(), servicer());
+  TotalsOnlyMsm3::Result res;
+  const auto& pos = ring();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    msm.evaluate(pos[k], kPhiS, kPhiT, res);
+    benchmark::DoNotOptimize(res);
+    k = (k + 1) & (kRing - 1);
+  }
+}
+
 BENCHMARK(BM_Msm3_Schur_extern);
+BENCHMARK(BM_Msm3_TotalsOnly);
 BENCHMARK(BM_Msm3_Schur_extern_latency);
 // b
 BENCHMARK(BM_Msm3_Full<Solve::LLT>)->Name("BM_Msm3_FullLLT");
