@@ -441,7 +441,7 @@ Eigen::Vector3d box_and_panel_face_areas_m2() {
 
 double cylinder_projected_area_m2(double diameter_m, double length_m, const Eigen::Vector3d& u) {
   const double R = 0.5 * diameter_m, c = std::min(1.0, std::abs(u.z()));
-  return diameter_m * length_m * std::sqrt(1.0 - c * c) + 3.141592653589793 * R * R * c;
+  return diameter_m * length_m * std::sqrt(1.0 - c * c) + kPi * R * R * c;
 }
 
 bool in_earth_shadow(const Eigen::Vector3d& r_N_m, const Eigen::Vector3d& sun_N) {

@@ -82,7 +82,7 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
   // The linearised relative motion and the LROE outputs hold for |r| << the orbit radius
   // (mu / n^2)^(1/3): an offset or orbit far beyond it (found by fuzz_simulate: 1e117-1e308 m,
   // whose state or LROE output overflowed) is refused, with the largest |r| over the run.
-  const double r_orbit_m = std::cbrt(3.986004418e14 / (s.mean_motion_rad_s * s.mean_motion_rad_s));
+  const double r_orbit_m = std::cbrt(kMuEarth_m3_s2 / (s.mean_motion_rad_s * s.mean_motion_rad_s));
   const auto within_range = [&](double r_max_m, const std::string& field, const std::string& value,
                                 const std::string& what_max) {
     if (!(r_max_m <= 0.1 * r_orbit_m))

@@ -192,7 +192,7 @@ void validate(const Scenario& s) {
     // The largest projected area over all directions: |A| for boxes, hypot(D L, pi R^2) for the cylinder.
     const double A_max = s.target == TargetKind::Cylinder
                              ? std::hypot(kCylinderDiameterM * kCylinderLengthM,
-                                          3.141592653589793 * 0.25 * kCylinderDiameterM * kCylinderDiameterM)
+                                          kPi * 0.25 * kCylinderDiameterM * kCylinderDiameterM)
                              : charging::box_and_panel_face_areas_m2().norm();
     if (A_max > s.charging_area_T_m2)
       fail("charging_area_T_m2", s.charging_area_T_m2,
@@ -214,7 +214,7 @@ void validate(const Scenario& s) {
   require_nonnegative("charging_sunlit_area_T_m2", s.charging_sunlit_area_T_m2);
   if (s.charging_sunlit_area_T_m2 > s.charging_area_T_m2)
     fail("charging_sunlit_area_T_m2", s.charging_sunlit_area_T_m2, "exceeds the collecting area charging_area_T_m2");
-  if (s.charging_sunlit_area_S_m2 > 4 * 3.141592653589793 * s.servicer_radius_m * s.servicer_radius_m)
+  if (s.charging_sunlit_area_S_m2 > 4 * kPi * s.servicer_radius_m * s.servicer_radius_m)
     fail("charging_sunlit_area_S_m2", s.charging_sunlit_area_S_m2, "exceeds the servicer's area 4 pi R_S^2");
   // Last: needs the validated sphere counts, orbit and duration (src/geometry.cpp).
   check_geometry(s);

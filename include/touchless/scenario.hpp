@@ -13,6 +13,8 @@
 namespace touchless {
 
 inline constexpr double kDeg = 0.017453292519943295;  //!< [rad/deg]
+inline constexpr double kPi = 3.141592653589793;
+inline constexpr double kMuEarth_m3_s2 = 3.986004418e14;  //!< [m^3/s^2] the Earth's GM (circular GEO orbits)
 
 enum class OrbitKind { LeadFollower, Optimized, Custom };  //!< reference orbit X_r (docs/model.md §4, §6)
 enum class ControlTiming { Continuous, Sampled };          //!< docs/model.md §5 timing

@@ -256,8 +256,8 @@ class Simulator final : public Callbacks {
   //! The charging System of the scenario (docs/charging.md "In the engine"): plasma preset,
   //! the servicer sphere and the target's areas, the tracking loop's limits.
   void setup_charging() {
-    constexpr double kPi = 3.141592653589793, kEps0 = 8.8541878128e-12, kMuEarth = 3.986004418e14;
-    const double speed = std::cbrt(kMuEarth * s_.mean_motion_rad_s);  // circular-orbit speed [m/s]
+    constexpr double kEps0 = 8.8541878128e-12;
+    const double speed = std::cbrt(kMuEarth_m3_s2 * s_.mean_motion_rad_s);  // circular-orbit speed [m/s]
     csys_.plasma = charging::plasma_preset(s_.charging_plasma, "charging_plasma");
     csys_.servicer.area_m2 = 4 * kPi * s_.servicer_radius_m * s_.servicer_radius_m;
     csys_.servicer.capacitance_F = 4 * kPi * kEps0 * s_.servicer_radius_m;
@@ -414,7 +414,7 @@ class Simulator final : public Callbacks {
       A_T = s_.target == TargetKind::Cylinder
                 ? charging::cylinder_projected_area_m2(kCylinderDiameterM, kCylinderLengthM, sun_B)
                 : charging::projected_area_m2(bp_face_areas_m2_, sun_B);
-      A_S = 3.141592653589793 * s_.servicer_radius_m * s_.servicer_radius_m;
+      A_S = kPi * s_.servicer_radius_m * s_.servicer_radius_m;
     }
     csys_.target.sunlit_area_m2 = A_T;
     csys_.servicer.sunlit_area_m2 = A_S;
@@ -509,7 +509,6 @@ class Simulator final : public Callbacks {
 
   // Charging in the loop (Scenario::charging).
   static constexpr double kChargingAtol_V = 1e-3;  // [V] absolute tolerance of the propagations
-  static constexpr double kMuEarth_m3_s2 = 3.986004418e14;
   const Eigen::Vector3d bp_face_areas_m2_ = charging::box_and_panel_face_areas_m2();
   struct TransitionMemo {
     bool valid = false;
