@@ -114,3 +114,75 @@ def test_calibrated_servicer_removes_its_mesh_dependence() -> None:
                 assert float(u @ R.mesh_S0.areas) == pytest.approx(4 * math.pi * 1.0, rel=1e-12)
     assert abs(F[True, 0.5] / F[True, 0.25] - 1) < 1e-4
     assert abs(F[False, 0.5] / F[False, 0.25] - 1) > 1e-3
+
+
+# --- Graded surface MSM against the recorded BEM datasets of the fidelity study ---------
+# tests/python/reference/bem-<target>-{fit,check}.npz: the study's extrapolated BEM datasets
+# (80 servicer positions each, 10-30 m, levels 0.56/0.4/0.28 m; `touchless study fidelity`
+# computes them in ~45 min), recorded with fit.Dataset.save.
+REF = __import__("pathlib").Path(__file__).parent / "reference"
+BEM_C_F = {"box-and-panel": 3.302577064640472e-10, "cylinder": 3.1821697741289374e-10}
+
+
+def _band_errors(model: dict, ds: fit.Dataset, servicer_spheres: int) -> dict:
+    e = fit.msm_errors(model, ds, servicer_spheres=servicer_spheres)
+    s = (e["r"] >= 15.0) & (e["r"] <= 30.0)
+    return {k: (float(np.median(e[k][s])), float(e[k][s].max())) for k in ("dF", "dL")}
+
+
+def test_convex_edges_leave_out_the_reentrant_edge() -> None:
+    a, b = fit.convex_edges(fields.box_and_panel().mesh(0.5))
+    mid = 0.5 * (a + b)
+    # The bus (3 m cube about O) and the panel (x 3 m, y 0.2 m, z 8.5 m on the bus top,
+    # flush with +y): the panel's -y face meets the bus top along y = 1.3, z = 1.5, a re-entrant edge.
+    assert not np.any((np.abs(mid[:, 1] - 1.3) < 1e-9) & (np.abs(mid[:, 2] - 1.5) < 1e-9))
+    # Every corner of the bus bottom is on a convex edge.
+    for x in (-1.5, 1.5):
+        for y in (-1.5, 1.5):
+            assert fit.distance_to_segments(np.array([[x, y, -1.5]]), a, b)[0] < 1e-12
+    # A face centre is far from every edge; the cylinder's rims are its only convex edges.
+    assert fit.distance_to_segments(np.array([[0.0, -1.5, 0.0]]), a, b)[0] == pytest.approx(1.5)
+    ca, cb = fit.convex_edges(fields.cylinder(1.5, 9.0).mesh(0.5))
+    assert np.allclose(np.abs(0.5 * (ca + cb))[:, 2], 4.5)
+
+
+@pytest.mark.parametrize("target", ["box-and-panel", "cylinder"])
+@pytest.mark.parametrize("n", [200, 400])
+def test_shipped_graded_surface_models_meet_the_targets_on_the_bem_check_set(target: str, n: int) -> None:
+    from touchless import models
+
+    m = models.load_model(f"{target}-gsmsm-{n}")
+    assert np.size(m["radius_m"]) == n
+    assert fit.self_capacitance(m) == pytest.approx(BEM_C_F[target], rel=1e-9)
+    ds = fit.Dataset.load(REF / f"bem-{target}-check.npz")
+    # Targets for a surface model of >= 200 spheres over 15-30 m (both potential signs):
+    # |F| within 0.3 % median and 1 % worst, |L| within 1 % and 3 %, with the servicer that
+    # polarises (32 spheres) and with the paper's one-sphere servicer.
+    for ns in (32, 1):
+        e = _band_errors(m, ds, ns)
+        assert e["dF"][0] < 0.003 and e["dF"][1] < 0.01, (ns, e)
+        assert e["dL"][0] < 0.01 and e["dL"][1] < 0.03, (ns, e)
+    # The equal-sphere surface model of the same size misses the worst torque by far.
+    eq = models.load_model(f"{target}-smsm-{n}")
+    assert _band_errors(eq, ds, 32)["dL"][1] > 2 * _band_errors(m, ds, 32)["dL"][1]
+
+
+def test_graded_surface_msm_rebuilds_the_shipped_model_from_the_fit_set() -> None:
+    from touchless import models
+
+    ds = fit.Dataset.load(REF / "bem-box-and-panel-fit.npz")
+    m = fit.graded_surface_msm(fields.box_and_panel(), 200, BEM_C_F["box-and-panel"], ds)
+    shipped = models.load_model("box-and-panel-gsmsm-200")
+    np.testing.assert_allclose(m["position_O_m"], shipped["position_O_m"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(m["radius_m"], shipped["radius_m"], rtol=1e-6)
+    # Denser toward the edges: the spheres near an edge stand for less area than those mid-face.
+    a, b = fit.convex_edges(fields.box_and_panel().mesh(0.5))
+    d = fit.distance_to_segments(np.asarray(m["position_O_m"]), a, b)
+    r = np.asarray(m["radius_m"])
+    assert np.median(r[d < 0.2]) < np.median(r[d > 0.8])
+    with pytest.raises(ValueError, match="n = 1"):
+        fit.graded_surface_msm(fields.box_and_panel(), 1, BEM_C_F["box-and-panel"], ds)
+    with pytest.raises(ValueError, match="band_m"):
+        fit.graded_surface_msm(fields.box_and_panel(), 50, BEM_C_F["box-and-panel"], ds, band_m=(40.0, 50.0))
+    with pytest.raises(ValueError, match="not a BEM dataset"):
+        fit.Dataset.load(REF / "charging_bsk.json")

@@ -86,6 +86,26 @@ class Dataset:
     def torque(self, phi_S: float, phi_T: float) -> np.ndarray:
         return phi_S**2 * self.L[:, 0] + phi_S * phi_T * self.L[:, 1] + phi_T**2 * self.L[:, 2]
 
+    def save(self, path: str | Path) -> None:
+        """Writes the dataset as .npz (a recorded BEM reference, e.g. for tests)."""
+        with open(path, "wb") as f:  # a file object: np.savez would append ".npz" to a name
+            np.savez(f, positions_B_m=self.positions_B_m, about_B_m=self.about_B_m, F=self.F, L=self.L, C=self.C,
+                     servicer_radius_m=self.servicer_radius_m, k_c=self.k_c, unknowns=self.unknowns,
+                     edge_length_m=self.edge_length_m, seconds=self.seconds,
+                     extrapolated_from=np.asarray(self.extrapolated_from, float))
+
+    @classmethod
+    def load(cls, path: str | Path) -> Dataset:
+        """Reads a dataset written by ``save``."""
+        try:
+            z = np.load(path)
+            ds = cls(z["positions_B_m"], z["about_B_m"], z["F"], z["L"], z["C"], float(z["servicer_radius_m"]),
+                     float(z["k_c"]), int(z["unknowns"]), float(z["edge_length_m"]), float(z["seconds"]))
+            ds.extrapolated_from = tuple(float(h) for h in z["extrapolated_from"])
+        except (OSError, KeyError, ValueError) as e:
+            raise ValueError(f"{path}: not a BEM dataset written by Dataset.save ({e})") from e
+        return ds
+
 
 def bem_dataset(
     target: Conductor,
@@ -376,4 +396,182 @@ def surface_msm(target: Conductor, n: int, capacitance_F: float, k_c: float = K_
             f"surface MSM, {n} equal spheres on the surface (farthest-point spread), radius {R:.6g} m matched to the "
             f"BEM self-capacitance {capacitance_F:.6g} F (k_c = {k_c:g}); touchless.fields.fit.surface_msm"
         ),
+    }
+
+
+# ------------------------------------------------------------ graded surface MSM
+def convex_edges(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """The convex feature edges of a closed outward-oriented mesh as segments (a, b), each
+    (k, 3) [m]: edges whose two triangles meet at more than 45 deg and where the body is
+    convex (the neighbour lies behind the triangle's plane). Re-entrant edges (where the
+    panel meets the bus) carry no charge singularity and are left out."""
+    tri = mesh.triangles
+    nrm, cen = mesh.normals, mesh.centroids
+    owner: dict[tuple[int, int], list[int]] = {}
+    for t, (i, j, k) in enumerate(tri):
+        for a, b in ((i, j), (j, k), (k, i)):
+            owner.setdefault((min(a, b), max(a, b)), []).append(t)
+    seg_a, seg_b = [], []
+    for (a, b), ts in owner.items():
+        if len(ts) != 2:
+            continue
+        t1, t2 = ts
+        if nrm[t1] @ nrm[t2] > math.cos(math.radians(45.0)):
+            continue
+        if (cen[t2] - cen[t1]) @ nrm[t1] < 0:  # the neighbour behind the plane: convex
+            seg_a.append(mesh.vertices[a])
+            seg_b.append(mesh.vertices[b])
+    return np.array(seg_a).reshape(-1, 3), np.array(seg_b).reshape(-1, 3)
+
+
+def distance_to_segments(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """[m] distance of each point (n, 3) to the nearest of the segments (a_k, b_k)."""
+    d = np.full(points.shape[0], np.inf)
+    if a.shape[0] == 0:
+        return d
+    for s in range(0, a.shape[0], 64):
+        aa, ab = a[s:s + 64], b[s:s + 64] - a[s:s + 64]
+        rel = points[:, None, :] - aa[None]
+        t = np.clip(np.einsum("nkj,kj->nk", rel, ab) / np.einsum("kj,kj->k", ab, ab), 0.0, 1.0)
+        d = np.minimum(d, np.linalg.norm(rel - t[..., None] * ab[None], axis=2).min(axis=1))
+    return d
+
+
+def _weighted_fps(points: np.ndarray, w: np.ndarray, n: int, first: int) -> np.ndarray:
+    """Farthest-point sampling in the metric |x - y| w(x): denser where w is large."""
+    idx = [first]
+    d = np.linalg.norm(points - points[first], axis=1) * w
+    for _ in range(n - 1):
+        j = int(np.argmax(d))
+        idx.append(j)
+        d = np.minimum(d, np.linalg.norm(points - points[j], axis=1) * w)
+    return np.array(idx)
+
+
+def _patch_areas(centres: np.ndarray, points: np.ndarray, areas: np.ndarray) -> np.ndarray:
+    """[m^2] the candidate area nearest to each centre."""
+    lab = np.empty(points.shape[0], int)
+    for s in range(0, points.shape[0], 4000):
+        lab[s:s + 4000] = np.linalg.norm(points[s:s + 4000, None] - centres[None], axis=2).argmin(axis=1)
+    return np.bincount(lab, weights=areas, minlength=centres.shape[0])
+
+
+def _scale_to_capacitance(pos: np.ndarray, rel: np.ndarray, capacitance_F: float, k_c: float) -> np.ndarray:
+    """Radii s rel with s such that the model's self-capacitance is capacitance_F; no two
+    spheres touch."""
+    from scipy.optimize import brentq  # noqa: PLC0415
+
+    D = np.linalg.norm(pos[:, None] - pos[None], axis=2)
+    np.fill_diagonal(D, np.inf)
+    s_hi = 0.999 * float((D / (rel[:, None] + rel[None, :])).min())
+
+    def f(s: float) -> float:
+        try:
+            return self_capacitance({"radius_m": s * rel, "position_O_m": pos}, k_c) / capacitance_F - 1.0
+        except ValueError:  # overlapping so much that the elastance is refused: too large
+            return 1.0
+
+    if f(s_hi) < 0:
+        raise ValueError("even touching spheres give too little capacitance; use more spheres")
+    return brentq(f, 1e-4 * s_hi, s_hi, xtol=1e-14, rtol=1e-13) * rel
+
+
+def graded_surface_msm(
+    target: Conductor,
+    n: int,
+    capacitance_F: float,
+    ds_fit: Dataset,
+    servicer_spheres: int = 32,
+    seeds: int = 4,
+    band_m: tuple[float, float] = (15.0, 30.0),
+    grading: float = 0.35,
+    edge_offset_m: float = 0.15,
+    edge_decay_m: float = 0.3,
+    torque_floor: float = 0.25,
+    candidate_edge_m: float = 0.06,
+    k_c: float = K_COULOMB,
+    name: str | None = None,
+) -> dict:
+    """Graded surface MSM (docs/fields.md): n spheres centred on the surface, denser toward
+    the convex edges where the charge density is singular, each sized by the surface area
+    it stands for, with two radius parameters fitted to the BEM force and torque.
+
+    1. Candidates: the centroids and areas of ``target.mesh(candidate_edge_m)``.
+    2. Placement: farthest-point sampling in the metric |dx| (d_e + edge_offset)^-grading,
+       d_e the distance to the nearest convex edge (``convex_edges``).
+    3. Radii r_i = s sqrt(a_i) exp(x0 ln(a_i / median a) + x1 exp(-d_e,i / edge_decay)), a_i the
+       candidate area nearest to sphere i, s such that the self-capacitance is
+       ``capacitance_F``, (x0, x1) least squares on ``ds_fit`` in ``band_m``, both potential
+       signs, with ``servicer_spheres`` servicer spheres: force and torque vector errors
+       relative to |F| and to max(|L|, torque_floor x median |L|) (the floor keeps the few
+       positions of near-zero torque from dominating).
+    4. ``seeds`` start points of the sampling; the lowest fit cost is kept (never the check set).
+    """
+    from scipy.optimize import least_squares  # noqa: PLC0415
+
+    if not isinstance(n, int) or n < 2:
+        raise ValueError(f"n = {n!r}: need at least 2 spheres")
+    if not isinstance(seeds, int) or seeds < 1:
+        raise ValueError(f"seeds = {seeds!r}: need at least 1")
+    m = target.mesh(candidate_edge_m)
+    P, A = m.centroids, m.areas
+    ea, eb = convex_edges(target.mesh(0.5))
+    d_edge = distance_to_segments(P, ea, eb)
+    w = (d_edge + edge_offset_m) ** (-grading)
+    r = np.linalg.norm(ds_fit.positions_B_m - ds_fit.about_B_m, axis=1)
+    sel = (r >= band_m[0]) & (r <= band_m[1])
+    if not np.any(sel):
+        raise ValueError(f"band_m = {band_m}: no fitting positions in the band")
+    ds = Dataset(ds_fit.positions_B_m[sel], ds_fit.about_B_m, ds_fit.F[sel], ds_fit.L[sel], ds_fit.C[sel],
+                 ds_fit.servicer_radius_m, ds_fit.k_c, ds_fit.unknowns, ds_fit.edge_length_m, ds_fit.seconds)
+    signs = (+1.0, -1.0)
+    Fb = [ds.force(s * PHI_S_V, PHI_T_V) for s in signs]
+    Lb = [ds.torque(s * PHI_S_V, PHI_T_V) for s in signs]
+    nF = [np.linalg.norm(v, axis=1) for v in Fb]
+    nL = [np.maximum(np.linalg.norm(v, axis=1), torque_floor * np.median(np.linalg.norm(v, axis=1))) for v in Lb]
+
+    def resid(model: dict) -> np.ndarray:
+        F, L = msm_decomposition(model, ds, servicer_spheres)
+        out = []
+        for j, s in enumerate(signs):
+            pS = s * PHI_S_V
+            Fm = pS**2 * F[:, 0] + pS * PHI_T_V * F[:, 1] + PHI_T_V**2 * F[:, 2]
+            Lm = pS**2 * L[:, 0] + pS * PHI_T_V * L[:, 1] + PHI_T_V**2 * L[:, 2]
+            out += [((Fm - Fb[j]) / nF[j][:, None]).ravel(), ((Lm - Lb[j]) / nL[j][:, None]).ravel()]
+        return np.concatenate(out)
+
+    best = None
+    for seed in range(seeds):
+        first = int(np.argmax(w)) if seed == 0 else int(np.random.default_rng(seed).integers(P.shape[0]))
+        pos = P[_weighted_fps(P, w, n, first)]
+        pa = _patch_areas(pos, P, A)
+        feats = np.c_[np.log(pa / np.median(pa)), np.exp(-distance_to_segments(pos, ea, eb) / edge_decay_m)]
+        base = np.sqrt(pa)
+        size = 2 * 6 * ds.positions_B_m.shape[0]
+
+        def f(x: np.ndarray, pos=pos, base=base, feats=feats) -> np.ndarray:
+            try:
+                radii = _scale_to_capacitance(pos, base * np.exp(feats @ x), capacitance_F, k_c)
+                return resid({"radius_m": radii, "position_O_m": pos})
+            except ValueError:
+                return np.full(size, 10.0)
+
+        sol = least_squares(f, np.zeros(2), diff_step=1e-3, max_nfev=60, xtol=1e-8, ftol=1e-8)
+        if best is None or sol.cost < best[0]:
+            best = (float(sol.cost), seed, sol.x, pos, _scale_to_capacitance(pos, base * np.exp(feats @ sol.x),
+                                                                              capacitance_F, k_c))
+    cost, seed, x, pos, radii = best
+    return {
+        "name": name or f"{target.name}-gsmsm-{n}",
+        "radius_m": radii,
+        "position_O_m": pos,
+        "provenance": (
+            f"graded surface MSM, {n} spheres on the surface: farthest-point sampling (seed {seed} of {seeds}) of the "
+            f"centroids of mesh({candidate_edge_m:g} m) in the metric |dx| (d_edge + {edge_offset_m:g} m)^-{grading:g}; "
+            f"radii s sqrt(patch area) exp({x[0]:.5f} ln(a / a_median) + {x[1]:.5f} exp(-d_edge / {edge_decay_m:g} m)), "
+            f"(x0, x1) least squares on {ds.positions_B_m.shape[0]} BEM positions in {band_m[0]:g}-{band_m[1]:g} m "
+            f"(both signs, {servicer_spheres}-sphere servicer, BEM {ds.unknowns} unknowns), s matched to the BEM "
+            f"self-capacitance {capacitance_F:.6g} F (k_c = {k_c:g}); touchless.fields.fit.graded_surface_msm"
+        ),
+        "cost": cost,
     }

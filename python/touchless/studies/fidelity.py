@@ -67,6 +67,8 @@ def model_errors(
     volume_k: Sequence[int] = (1, 2, 3, 5),
     surface_n: Sequence[int] = (50, 100, 200, 400),
     log: Callable[[str], None] = print,
+    graded_n: Sequence[int] = (200, 400),
+    graded_band_m: tuple[float, float] = (15.0, 30.0),
 ) -> tuple[dict[str, dict], list[dict], dict]:
     """Fits the models to one set of positions, measures them on another; returns
     (models, table rows, BEM info)."""
@@ -101,7 +103,11 @@ def model_errors(
         best_below = m
     for n in surface_n:
         models[f"smsm-{n}"] = fit.surface_msm(target, n, C_F, name=f"{target.name}-smsm-{n}")
-    log(f"{target.name}: fitted {len(volume_k) + len(surface_n)} models, {time.perf_counter() - t0:.0f} s")
+    for n in graded_n:  # graded placement, patch-sized radii fitted with the polarisable servicer
+        models[f"gsmsm-{n}"] = fit.graded_surface_msm(target, n, C_F, ds_fit, servicer_spheres=SERVICER_SPHERES,
+                                                      band_m=graded_band_m, name=f"{target.name}-gsmsm-{n}")
+    log(f"{target.name}: fitted {len(volume_k) + len(surface_n) + len(graded_n)} models, "
+        f"{time.perf_counter() - t0:.0f} s")
     rows = []
     (out / "models").mkdir(parents=True, exist_ok=True)
     for name, m in models.items():
@@ -267,11 +273,12 @@ def fidelity(
     outp.mkdir(parents=True, exist_ok=True)
     levels = LEVELS_QUICK if quick else LEVELS_FULL
     vk, sn = ((1, 2, 3), (50, 100)) if quick else ((1, 2, 3, 5), (50, 100, 200, 400))
+    gn, band = ((60,), (10.0, 30.0)) if quick else ((200, 400), (15.0, 30.0))
     models: dict[str, dict[str, dict]] = {}
     rows: list[dict] = []
     info: dict[str, Any] = {}
     for tname, (target, cm) in _targets(targets).items():
-        m, r, i = model_errors(target, cm, outp, n, levels, vk, sn, log)
+        m, r, i = model_errors(target, cm, outp, n, levels, vk, sn, log, graded_n=gn, graded_band_m=band)
         models[tname], info[tname] = m, i
         rows += r
     det = detumble(models, rows, hours, log)
