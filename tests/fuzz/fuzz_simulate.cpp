@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <ctime>
 #include <functional>
+#include <initializer_list>
+#include <string>
 #include <vector>
 
 #include "fuzz_common.hpp"
@@ -51,6 +53,10 @@ void check_result(const Result& r, const Scenario& s, bool partial) {
 }
 
 using Set = std::function<void(Scenario&, FuzzedDataProvider&)>;
+
+std::string pick(FuzzedDataProvider& p, std::initializer_list<const char*> names) {
+  return *(names.begin() + p.ConsumeIntegralInRange<std::size_t>(0, names.size() - 1));
+}
 
 Eigen::Vector3d vec3(FuzzedDataProvider& p, double lo, double hi) {
   return {value(p, lo, hi), value(p, lo, hi), value(p, lo, hi)};
@@ -119,6 +125,47 @@ const std::vector<Set>& setters() {
   return table;
 }
 
+//! The fields added after the corpus was first grown (integrator choice, the polarisable
+//! servicer, charging in the loop, sensing): a second table, applied after the first, so
+//! that the committed corpus keeps its decoding of the first (measured with
+//! tests/fuzz/coverage.sh: without it charging.cpp was 2 % covered).
+const std::vector<Set>& extension_setters() {
+  static const std::vector<Set> table = {
+      [](Scenario& s, FuzzedDataProvider& p) {
+        s.integrator = pick(p, {"lawson-dp5", "cvode-bdf+erk", "rk4"});
+      },
+      [](Scenario& s, FuzzedDataProvider& p) { s.servicer_spheres = p.ConsumeIntegralInRange(-1, 40); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging = p.ConsumeBool(); },
+      [](Scenario& s, FuzzedDataProvider& p) {
+        s.charging_plasma = pick(p, {"quiet", "disturbed", "severe", "stormy"});
+      },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_I_beam_max_A = value(p, 0, 1e-1); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_beam_energy_eV = value(p, 0, 1e6); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_alpha = value(p, -0.5, 1.5); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_I_emitter_max_A = value(p, 0, 1e-1); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_tau_s = value(p, 0, 1); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_sunlit_area_S_m2 = value(p, 0, 100); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_sunlit_area_T_m2 = value(p, 0, 200); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_area_T_m2 = value(p, 0, 500); },
+      [](Scenario& s, FuzzedDataProvider& p) {
+        if (p.ConsumeBool()) s.charging_sun_N = vec3(p, -1, 1);
+        else s.charging_sun_N.reset();
+      },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_eclipse = p.ConsumeBool(); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_rtol = value(p, 1e-12, 1); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.charging_reuse_rtol = value(p, 0, 0.1); },
+      [](Scenario& s, FuzzedDataProvider& p) {
+        s.charging_transitions = pick(p, {"averaged", "resolved", "smoothed"});
+      },
+      [](Scenario& s, FuzzedDataProvider& p) { s.sensing_bias = value(p, -1, 1); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.sensing_gm_std = value(p, 0, 1); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.sensing_gm_tau_s = value(p, 0, 1e4); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.sensing_white_std = value(p, 0, 1); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.sensing_seed = p.ConsumeIntegral<int>(); },
+  };
+  return table;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -139,6 +186,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto& table = setters();
   for (int c = 0; c < changes && p.remaining_bytes() > 0; ++c)
     table[p.ConsumeIntegral<unsigned char>() % table.size()](s, p);
+  const auto& more = extension_setters();
+  const int more_changes = p.remaining_bytes() > 0 ? p.ConsumeIntegral<unsigned char>() % 10 : 0;
+  for (int c = 0; c < more_changes && p.remaining_bytes() > 0; ++c)
+    more[p.ConsumeIntegral<unsigned char>() % more.size()](s, p);
   s.max_wall_s = kWallBudget_s;
 
   try {
