@@ -180,14 +180,16 @@ def _errors_figure(rows: list[dict], path: Path) -> Path:
 
 def _best_truth(rows: list[dict], target: str) -> str:
     """The fitted volume model (<= 5 spheres, cheap to run) with the smallest median
-    |F| + |L| error over 10-30 m: the stand-in for the field in the detumble runs."""
+    |F| + |L| error over 10-30 m with the servicer that polarises: the stand-in for the
+    field in the detumble runs, which give the truth that servicer."""
     cand = [r for r in rows if r["target"] == target and r["band_m"] == "10-30" and r["model"].startswith("vmsm")
-            and r.get("servicer_spheres", 1) == 1]
+            and r.get("servicer_spheres", 1) == SERVICER_SPHERES]
     return min(cand, key=lambda r: r["dF_median"] + r["dL_median"])["model"]
 
 
 def _run(preset: str, hours: float, truth: dict, control: dict, **kw: Any) -> dict:
-    """One run; a refused scenario or a failed run is reported, not raised (the partial
+    """One run, the truth's servicer polarising (SERVICER_SPHERES spheres; the control model
+    keeps one); a refused scenario or a failed run is reported, not raised (the partial
     history's numbers are kept)."""
     from .. import SimulationError, _core
     from ..result import Result
@@ -196,7 +198,7 @@ def _run(preset: str, hours: float, truth: dict, control: dict, **kw: Any) -> di
     keys = ("name", "radius_m", "position_O_m", "provenance")
     try:
         s = scenario(preset, hours=hours, truth_model={k: truth[k] for k in keys},
-                     control_model={k: control[k] for k in keys}, **kw)
+                     control_model={k: control[k] for k in keys}, servicer_spheres=SERVICER_SPHERES, **kw)
         r = Result.from_core(_core.simulate(s))
     except SimulationError as e:
         r = e.partial if isinstance(e.partial, Result) else Result.from_core(e.partial)
