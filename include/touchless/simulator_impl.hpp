@@ -349,9 +349,7 @@ class Simulator final : public Callbacks {
       // older slot, so that the two transitions of the sliding phase keep one slot each.
       int slot = -1;
       for (int i = 0; i < int(memo_.size()); ++i)
-        if (memo_[i].valid && (memo_[i].phi0 - phi0).cwiseAbs().maxCoeff() <= kChargingAtol_V &&
-            (memo_[i].cmd - cmd).cwiseAbs().maxCoeff() <= kChargingAtol_V)
-          slot = i;
+        if (same_transition(memo_[i], phi0, cmd)) slot = i;
       if (slot < 0) slot = memo_next_, memo_next_ = (memo_next_ + 1) % int(memo_.size());
       TransitionMemo& m = memo_[slot];
       m = TransitionMemo{true, phi0, cmd, csys_.C_F, sunlit_m2(), p.dt_s, p.phi_V, p.W0_V2, p.W1_V2,
@@ -376,8 +374,7 @@ class Simulator final : public Callbacks {
     if (!(s_.charging_reuse_rtol > 0)) return false;
     const double C_scale = csys_.C_F.cwiseAbs().maxCoeff();
     for (const TransitionMemo& m : memo_) {
-      if (!m.valid || (m.phi0 - phi0).cwiseAbs().maxCoeff() > kChargingAtol_V ||
-          (m.cmd - cmd).cwiseAbs().maxCoeff() > kChargingAtol_V ||
+      if (!same_transition(m, phi0, cmd) ||
           (m.C_F - csys_.C_F).cwiseAbs().maxCoeff() > s_.charging_reuse_rtol * C_scale ||
           (m.sunlit_m2 - sunlit_m2()).cwiseAbs().maxCoeff() > s_.charging_reuse_rtol * s_.charging_area_T_m2)
         continue;
@@ -520,6 +517,11 @@ class Simulator final : public Callbacks {
     Eigen::Matrix2d W0_V2, W1_V2;  // the averaged window's moments (charging_transitions "averaged")
     double beam_J, emitter_J, hold_beam_W, hold_emitter_W, transition_s;
   };
+  //! The memo holds a transition from the same start to the same command (to the atol).
+  static bool same_transition(const TransitionMemo& m, const Eigen::Vector2d& phi0, const Eigen::Vector2d& cmd) {
+    return m.valid && (m.phi0 - phi0).cwiseAbs().maxCoeff() <= kChargingAtol_V &&
+           (m.cmd - cmd).cwiseAbs().maxCoeff() <= kChargingAtol_V;
+  }
   std::array<TransitionMemo, 2> memo_{};  // the two transitions of the sliding phase
   int memo_next_ = 0;
   bool charging_ = false;
