@@ -80,6 +80,12 @@ void bind_simulate(py::module_& m) {
           "phi_T_achieved", [](const Result& r) { return Eigen::VectorXd(r.phi_T_achieved_V); },
           "[V] achieved target potential (charging on; else phi_T_V)")
       .def_property_readonly(
+          "phi_S_read", [](const Result& r) { return Eigen::VectorXd(r.phi_S_read_V); },
+          "[V] servicer potential as the controller read it (sensing_*; else phi_S_achieved)")
+      .def_property_readonly(
+          "phi_T_read", [](const Result& r) { return Eigen::VectorXd(r.phi_T_read_V); },
+          "[V] target potential as the controller read it (sensing_*; else phi_T_achieved)")
+      .def_property_readonly(
           "charging_transition", [](const Result& r) { return Eigen::VectorXd(r.charging_transition_s); },
           "[s] transition time of the start and of each switch (charging on; -1: not settled)")
       .def_property_readonly(

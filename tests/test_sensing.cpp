@@ -91,6 +91,12 @@ TEST_CASE("Sensing in a run: exact readings change nothing, a bias mis-sizes the
   CHECK(e1 > 1e-3);
   CHECK(b.dV_m_s[b.size() - 1] != exact.dV_m_s[exact.size() - 1]);
   CHECK(dT < 1e-2);
+  // The readings in the result: exact ones are the achieved potentials; a bias alone (no
+  // noise) reads every potential 10 % high, at every sample.
+  CHECK(exact.phi_S_read_V == exact.phi_S_achieved_V);
+  CHECK(exact.phi_T_read_V == exact.phi_T_achieved_V);
+  CHECK((b.phi_S_read_V - 1.1 * b.phi_S_achieved_V).cwiseAbs().maxCoeff() <= 1e-12 * b.phi_S_achieved_V.cwiseAbs().maxCoeff());
+  CHECK((b.phi_T_read_V - 1.1 * b.phi_T_achieved_V).cwiseAbs().maxCoeff() <= 1e-12 * std::abs(s.phi_T_V));
 
   // Noise: the same seed gives the same run, bit for bit; another seed another run.
   Scenario noisy = s;
@@ -101,6 +107,12 @@ TEST_CASE("Sensing in a run: exact readings change nothing, a bias mis-sizes the
   noisy.sensing_seed = 1;
   const Result n3 = simulate(noisy);
   CHECK(n3.X_m != n1.X_m);
+  // Noisy readings: a new error per decision, so the relative reading error varies over the
+  // samples, with about the size of the two error terms (std 0.05 each).
+  const Eigen::ArrayXd e = (n1.phi_T_read_V.tail(n1.size() - 1).array() / n1.phi_T_achieved_V.tail(n1.size() - 1).array()) - 1.0;
+  const double sd = std::sqrt((e - e.mean()).square().mean());
+  CHECK(sd > 0.02);
+  CHECK(sd < 0.15);
 }
 
 TEST_CASE("Sensing fields out of range are refused by name", "[sensing]") {

@@ -98,6 +98,9 @@ struct Result {
   Series6 X_m;             //!< [m] osculating LROE
   //! [V] achieved potentials (charging on; else the ideal phi_S_V and phi_T_V).
   Eigen::VectorXd phi_S_achieved_V, phi_T_achieved_V;
+  //! [V] the potentials the controller read (Scenario::sensing_*): the achieved ones times
+  //! 1 + the relative error of the last reading before the sample; exact readings: achieved.
+  Eigen::VectorXd phi_S_read_V, phi_T_read_V;
   //! [s] transition time of each charging propagation (start and every switch; charging on):
   //! first time after which both potentials stay within 1 % of the swing; -1: not settled.
   Eigen::VectorXd charging_transition_s;

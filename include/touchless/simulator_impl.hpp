@@ -451,6 +451,8 @@ class Simulator final : public Callbacks {
     r.X_m.resize(n, 6);
     r.phi_S_achieved_V.resize(n);
     r.phi_T_achieved_V.resize(n);
+    r.phi_S_read_V.resize(n);
+    r.phi_T_read_V.resize(n);
   }
   static void truncate(Result& r, long n) {
     r.t_s.conservativeResize(n);
@@ -465,6 +467,8 @@ class Simulator final : public Callbacks {
     r.X_m.conservativeResize(n, 6);
     r.phi_S_achieved_V.conservativeResize(n);
     r.phi_T_achieved_V.conservativeResize(n);
+    r.phi_S_read_V.conservativeResize(n);
+    r.phi_T_read_V.conservativeResize(n);
   }
   void record(Result& r, long k, double t, const State& y) const {
     const Quat b = y.segment<4>(Idx::quat);
@@ -486,6 +490,9 @@ class Simulator final : public Callbacks {
     } else {
       r.phi_S_achieved_V[k] = r.phi_S_V[k], r.phi_T_achieved_V[k] = s_.potentials_on ? s_.phi_T_V : 0.0;
     }
+    // sensing_error stays zero without sensing: the readings are then the achieved values.
+    r.phi_S_read_V[k] = r.phi_S_achieved_V[k] * (1.0 + model_.sensing_error[0]);
+    r.phi_T_read_V[k] = r.phi_T_achieved_V[k] * (1.0 + model_.sensing_error[1]);
     r.dV_m_s[k] = y[Idx::dv];
     r.X_m.row(k) = rv_to_lroe(rH, vH, model_.mean_motion(), t).transpose();
   }

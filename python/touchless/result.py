@@ -28,6 +28,8 @@ ARRAYS: dict[str, tuple[str, str]] = {
     "phi_S": ("V", "servicer potential (held value)"),
     "phi_S_achieved": ("V", "servicer potential achieved by the charging dynamics (charging off: phi_S)"),
     "phi_T_achieved": ("V", "target potential achieved by the charging dynamics (charging off: phi_T_V)"),
+    "phi_S_read": ("V", "servicer potential as the controller read it (sensing_*; exact: phi_S_achieved)"),
+    "phi_T_read": ("V", "target potential as the controller read it (sensing_*; exact: phi_T_achieved)"),
     "dV": ("m/s", "accumulated thrust Delta-V"),
     "X": ("m", "osculating LROE [A1, A2, x_off, y_off, B1, B2] (eq 13)"),
     "X_r": ("m", "reference LROE (eq 13)"),
@@ -43,13 +45,15 @@ UNIT_NAMES: dict[str, str] = {
     "phi_S_V": "phi_S",
     "phi_S_achieved_V": "phi_S_achieved",
     "phi_T_achieved_V": "phi_T_achieved",
+    "phi_S_read_V": "phi_S_read",
+    "phi_T_read_V": "phi_T_read",
     "dV_m_s": "dV",
     "X_m": "X",
     "X_r_m": "X_r",
 }
 
 #: Arrays that files written before they existed lack; load() fills them from the commanded values.
-_OPTIONAL_ARRAYS = ("phi_S_achieved", "phi_T_achieved")
+_OPTIONAL_ARRAYS = ("phi_S_achieved", "phi_T_achieved", "phi_S_read", "phi_T_read")
 
 _FORMAT = "touchless.Result"
 _FORMAT_VERSION = 1
@@ -70,7 +74,8 @@ class Result:
     Arrays (numpy, one row per output sample): t [s], omega_BN_B [rad/s] (n, 3), quat_BN
     (n, 4), H_N [N m s] (n, 3), T [J], r_H [m] (n, 3), v_H [m/s] (n, 3), phi_S [V],
     phi_S_achieved, phi_T_achieved [V] (the potentials the charging dynamics reached; with
-    charging off the commanded ones), dV [m/s], X [m] (n, 6) and the reference X_r [m] (6,);
+    charging off the commanded ones), phi_S_read, phi_T_read [V] (what the controller read:
+    with sensing errors, docs/charging.md §11; else the achieved ones), dV [m/s], X [m] (n, 6) and the reference X_r [m] (6,);
     charging_transition [s], one per propagated transition (t = 0 and each switch; -1: not
     settled; empty with charging off). ``completed`` is False for a partial result
     (``error`` says why); ``stats`` holds the integrator statistics.
@@ -87,6 +92,8 @@ class Result:
     phi_S: np.ndarray
     phi_S_achieved: np.ndarray
     phi_T_achieved: np.ndarray
+    phi_S_read: np.ndarray
+    phi_T_read: np.ndarray
     dV: np.ndarray
     X: np.ndarray
     X_r: np.ndarray
@@ -301,10 +308,15 @@ def load(path: str | os.PathLike[str]) -> Result:
                 raise ResultFileError(f"{path}: damaged touchless result: bad scenario_json: {e}") from None
             arrays = {name: _dataset(f, name, path) for name in ARRAYS if name in f or name not in _OPTIONAL_ARRAYS}
             n = arrays["t"].shape[0] if arrays["t"].ndim == 1 else -1
-            older = [name for name in _OPTIONAL_ARRAYS if name not in arrays]
-            if older and arrays["phi_S"].shape == (n,):
+            # Files from before the achieved potentials (or the readings) were saved.
+            no_achieved = "phi_S_achieved" not in arrays or "phi_T_achieved" not in arrays
+            no_read = "phi_S_read" not in arrays or "phi_T_read" not in arrays
+            if no_achieved and arrays["phi_S"].shape == (n,):
                 arrays["phi_S_achieved"] = arrays["phi_S"].copy()
                 arrays["phi_T_achieved"] = np.full(n, float(scenario.phi_T_V))
+            if no_read and "phi_S_achieved" in arrays and "phi_T_achieved" in arrays:
+                arrays["phi_S_read"] = arrays["phi_S_achieved"].copy()
+                arrays["phi_T_read"] = arrays["phi_T_achieved"].copy()
             for name, a in arrays.items():
                 want = (6,) if name == "X_r" else (n, _COLUMNS[name]) if name in _COLUMNS else (n,)
                 if a.shape != want:
@@ -320,7 +332,13 @@ def load(path: str | os.PathLike[str]) -> Result:
             if not isinstance(error, str):
                 raise ResultFileError(f"{path}: error = {error!r}: expected a string")
             warnings = _warnings(f, path)
-            if older and scenario.charging:
+            sensing = scenario.sensing_bias != 0 or scenario.sensing_gm_std > 0 or scenario.sensing_white_std > 0
+            if no_read and not no_achieved and sensing:
+                warnings.append(
+                    f"{path}: written before the readings were saved: phi_S_read and phi_T_read show the "
+                    "achieved potentials"
+                )
+            if no_achieved and scenario.charging:
                 warnings.append(
                     f"{path}: written before the achieved potentials were saved: phi_S_achieved and "
                     "phi_T_achieved show the commanded potentials"

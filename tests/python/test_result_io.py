@@ -22,6 +22,8 @@ SHAPES = {
     "phi_S": (1,),
     "phi_S_achieved": (1,),
     "phi_T_achieved": (1,),
+    "phi_S_read": (1,),
+    "phi_T_read": (1,),
     "dV": (1,),
     "X": (6,),
 }
@@ -196,7 +198,7 @@ def test_csv(short_result, tmp_path):
     header = rows[0]
     assert header[0] == "t [s]"
     assert "omega_BN_B_x [rad/s]" in header and "X_y_off [m]" in header and "quat_BN_0" in header
-    assert len(header) == 1 + 3 + 4 + 3 + 1 + 3 + 3 + 1 + 2 + 1 + 6
+    assert len(header) == 1 + 3 + 4 + 3 + 1 + 3 + 3 + 1 + 2 + 2 + 1 + 6
     assert "phi_S_achieved [V]" in header and "phi_T_achieved [V]" in header
     assert len(rows) == len(short_result) + 1
     data = np.array(rows[1:], dtype=float)
@@ -347,3 +349,21 @@ def test_load_damaged_warnings_names_the_file_and_member(saved, how, fragment):
     _damage(saved, how)
     msg = _load_error(saved)
     assert fragment in msg, msg
+
+
+def test_readings_round_trip_and_older_files_read_the_achieved_potentials(tmp_path):
+    # Sensing with a 5 % bias alone: the controller reads both potentials 5 % high.
+    r = touchless.run("fig8-lf", hours=0.2, progress=False, sensing_bias=0.05)
+    np.testing.assert_allclose(r.phi_S_read, 1.05 * r.phi_S_achieved, rtol=1e-12)
+    np.testing.assert_allclose(r.phi_T_read, 1.05 * r.phi_T_achieved, rtol=1e-12)
+    assert r.phi_T_read_V is r.phi_T_read  # the C++ name
+    path = r.save(tmp_path / "s.h5")
+    back = touchless.load(path)
+    assert np.array_equal(back.phi_S_read, r.phi_S_read) and np.array_equal(back.phi_T_read, r.phi_T_read)
+    assert "phi_T_read [V]" in r.to_csv(tmp_path / "s.csv").read_text().splitlines()[0]
+    # A file from before the readings were saved: they load as the achieved potentials, with a warning.
+    _damage(path, lambda f: [f.__delitem__(n) for n in ("phi_S_read", "phi_T_read")])
+    old = touchless.load(path)
+    assert np.array_equal(old.phi_S_read, r.phi_S_achieved) and np.array_equal(old.phi_T_read, r.phi_T_achieved)
+    assert np.array_equal(old.phi_S_achieved, r.phi_S_achieved)  # the achieved ones are kept
+    assert any("readings were saved" in w for w in old.warnings)
