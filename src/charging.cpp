@@ -302,6 +302,10 @@ void Propagator::advance(const System& sys, Eigen::Vector2d& phi, double dt_s, P
     if (++n > st_.max_steps)
       throw NumericalError("charging: step budget of " + std::to_string(st_.max_steps) + " steps exhausted at t = " +
                            detail::to_str(t) + " s of " + detail::to_str(dt_s) + " s");
+    if ((n & 255) == 0 && st_.deadline != std::chrono::steady_clock::time_point::max() &&
+        std::chrono::steady_clock::now() > st_.deadline)
+      throw NumericalError("charging: wall-time budget exceeded after " + std::to_string(n) + " steps at t = " +
+                           detail::to_str(t) + " s of " + detail::to_str(dt_s) + " s");
     double h = std::min(h_, dt_s - t);
     if (st_.max_step_s > 0) h = std::min(h, st_.max_step_s);
     const bool last = h >= dt_s - t;

@@ -140,3 +140,33 @@ TEST_CASE("fuzz_simulate: a fixed inertial offset out of the double range is ref
   s.fixed_offset_N_m << 0, 5.0e6, 0;
   CHECK_THROWS_WITH(validate(s), Contains("fixed_offset_N_m"));
 }
+
+TEST_CASE("fuzz_simulate: a chattering charging propagation ends within the run's budget, with an empty partial result",
+          "[charging][fuzz]") {
+  // Found by fuzz_simulate (corpus/fuzz_simulate/charging-chatter-at-t0): fig10 with charging,
+  // a 27 mA, 930 keV beam of which none lands on the target (alpha = 0) and the target in
+  // sunlight. The tracking loop chatters at the beam's energy cut-off, and the propagation at
+  // t = 0 took 10 million steps (53 s) outside the run's wall budget; its failure then
+  // returned the allocated, unwritten sample arrays as the partial result.
+  Scenario s = preset("fig10");
+  s.hours = 0.01375;
+  s.output_dt_s = 1.7468;
+  s.charging = true;
+  s.charging_I_beam_max_A = 0.027121349644256096;
+  s.charging_beam_energy_eV = 929730.74983138416;
+  s.charging_alpha = 0.0;
+  s.charging_sunlit_area_T_m2 = 93.841743157743693;
+  s.max_wall_s = 0.5;
+  try {
+    simulate(s);
+    FAIL("the run completed");
+  } catch (const SimulationError& e) {
+    CHECK_THAT(std::string(e.what()), Contains("charging at t = 0") && Contains("wall-time budget"));
+    CHECK(e.partial().size() == 0);
+    CHECK(e.partial().t_s.size() == 0);
+    CHECK(e.partial().error == e.what());
+  }
+  // The same beam landing on the target (alpha = 0.9) settles in 128 steps.
+  s.charging_alpha = 0.9;
+  CHECK(simulate(s).completed);
+}

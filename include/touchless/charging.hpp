@@ -12,6 +12,7 @@
 // control (propagate); explicit steps at ordinary task rates are unstable (docs/charging.md §4).
 // Everything here works on fixed-size Eigen types and allocates nothing after validation.
 #include <Eigen/Core>
+#include <chrono>
 #include <string>
 
 #include "touchless/errors.hpp"
@@ -203,6 +204,10 @@ struct StepSettings {
   double h0_s = 0.0;      //!< [s] first step (0: from the stiffest time constant)
   double max_step_s = 0;  //!< [s] (0: none)
   long max_steps = 10000000;
+  //! Wall-clock deadline (checked every 256 steps; NumericalError past it): a run's
+  //! Scenario::max_wall_s also bounds its propagations (found by fuzz_simulate: a stiff
+  //! loop took millions of steps in the propagation at t = 0, outside the run's budget).
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
 //! Statistics and integrals of one propagation.

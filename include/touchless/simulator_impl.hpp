@@ -85,8 +85,10 @@ class Simulator final : public Callbacks {
       // The first evaluation of the control model (found by fuzz_simulate: a reference orbit
       // 1e308 m away overflowed the MSM here and the NumericalError escaped the run).
       truncate(res, 0);
-      res.error = std::string("at t = 0: ") + e.what();
-      throw SimulationError(res.error, std::move(res));
+      // The message is copied first: the Result argument is moved before the base is built.
+      const std::string why = std::string("at t = 0: ") + e.what();
+      res.error = why;
+      throw SimulationError(why, std::move(res));
     }
     const bool continuous = s_.timing == ControlTiming::Continuous && s_.potentials_on;
     const bool sampled = s_.timing == ControlTiming::Sampled && s_.potentials_on;
@@ -97,8 +99,12 @@ class Simulator final : public Callbacks {
       try {
         propagate_charging(0.0, y, Eigen::Vector2d::Zero(), res);  // uncharged craft at t = 0
       } catch (const std::exception& e) {
-        res.error = e.what();
-        throw SimulationError(std::string("charging at t = 0: ") + e.what(), std::move(res));
+        // No sample yet: the partial result is empty (found by fuzz_simulate: it kept the
+        // allocated, unwritten arrays).
+        truncate(res, 0);
+        const std::string why = std::string("charging at t = 0: ") + e.what();
+        res.error = why;
+        throw SimulationError(why, std::move(res));
       }
     }
 
@@ -303,7 +309,12 @@ class Simulator final : public Callbacks {
       return;
     }
     // rtol charging_rtol, atol 1 mV (docs/charging.md §10: the tolerance against T).
-    charging::Propagator prop(charging::StepSettings{s_.charging_rtol, kChargingAtol_V, 0.0, 0.0, 10000000});
+    // A transition takes 60-3,000 steps; a loop that chatters at the beam's energy cut-off
+    // (found by fuzz_simulate: alpha = 0 in sunlight) would take millions: it fails instead.
+    charging::StepSettings settings{s_.charging_rtol, kChargingAtol_V, 0.0, 0.0, 1000000};
+    if (s_.max_wall_s > 0)  // the run's wall budget bounds its propagations too
+      settings.deadline = wall0_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s_.max_wall_s));
+    charging::Propagator prop(settings);
     charging::PropagationStats st;
     Eigen::Vector2d phi = phi0;
     const Eigen::Matrix2d P = charging::capacitance_matrix(csys_).inverse();  // dphi/dt = P I(phi)
