@@ -2,6 +2,8 @@
 // Shared fixtures of the benchmarks: the box-and-panel MSM models (paper Table 3,
 // docs/model.md §1-2), a 2 m servicer sphere, a deterministic ring of servicer positions at
 // 17.5 m, and generated non-overlapping N-sphere targets for the scaling series.
+#include <benchmark/benchmark.h>
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
@@ -53,6 +55,19 @@ inline const std::array<Eigen::Vector3d, kRing>& ring() {
 //! a grid filling the 3 x 3 x 3 m bus cube, the rest on a grid over the 3 x 8.5 m panel
 //! plate (centre (0, 1.4, 5.75) m from the bus centre, docs/model.md §1), radii 0.4 of the
 //! grid pitch, positions relative to the CM. n = 1, 2, 3 give the paper models.
+//! The timed loop of the MSM benchmarks: one evaluation per iteration at the next ring
+//! position, the result kept alive (any model with evaluate(r, phi_S, phi_T, res)).
+template <class Msm, class Result>
+void evaluate_on_ring(benchmark::State& state, const Msm& msm, Result& res) {
+  const auto& pos = ring();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    msm.evaluate(pos[k], kPhiS, kPhiT, res);
+    benchmark::DoNotOptimize(res);
+    k = (k + 1) & (kRing - 1);
+  }
+}
+
 inline SphereSet<Eigen::Dynamic> generated_target(int n) {
   if (n <= 3) return paper_target<Eigen::Dynamic>(n);
   const int n_bus = n / 2, n_panel = n - n_bus;

@@ -43,13 +43,7 @@ void BM_Schur(benchmark::State& state, int n) {
   const MsmInteraction<N> msm(target, servicer());
   typename MsmInteraction<N>::Result res;
   msm.resize(res);
-  const auto& pos = ring();
-  std::size_t k = 0;
-  for (auto _ : state) {
-    msm.evaluate(pos[k], kPhiS, kPhiT, res);
-    benchmark::DoNotOptimize(res);
-    k = (k + 1) & (kRing - 1);
-  }
+  evaluate_on_ring(state, msm, res);
   state.counters["spheres"] = double(n);
 }
 
@@ -169,13 +163,7 @@ bool check_all() {
 void BM_Msm3_TotalsOnly(benchmark::State& state) {
   const TotalsOnlyMsm3 msm(paper_target<3>(), servicer());
   TotalsOnlyMsm3::Result res;
-  const auto& pos = ring();
-  std::size_t k = 0;
-  for (auto _ : state) {
-    msm.evaluate(pos[k], kPhiS, kPhiT, res);
-    benchmark::DoNotOptimize(res);
-    k = (k + 1) & (kRing - 1);
-  }
+  evaluate_on_ring(state, msm, res);
 }
 
 BENCHMARK(BM_Msm3_Schur_extern);

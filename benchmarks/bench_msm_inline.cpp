@@ -19,13 +19,7 @@ void BM_Msm3_Schur_inline(benchmark::State& state) {
   const MsmInteraction<3> msm(paper_target<3>(), servicer());
   MsmInteraction<3>::Result res;
   msm.resize(res);
-  const auto& pos = ring();
-  std::size_t k = 0;
-  for (auto _ : state) {
-    msm.evaluate(pos[k], kPhiS, kPhiT, res);
-    benchmark::DoNotOptimize(res);
-    k = (k + 1) & (kRing - 1);
-  }
+  evaluate_on_ring(state, msm, res);
 }
 
 void BM_Msm3_Schur_inline_latency(benchmark::State& state) {

@@ -354,14 +354,8 @@ def farthest_points(points: np.ndarray, n: int, seed: int = 0) -> np.ndarray:
     """n of the points spread evenly (greedy farthest-point sampling)."""
     if n > points.shape[0]:
         raise ValueError(f"n = {n}: only {points.shape[0]} candidate points")
-    rng = np.random.default_rng(seed)
-    idx = [int(rng.integers(points.shape[0]))]
-    d = np.linalg.norm(points - points[idx[0]], axis=1)
-    for _ in range(n - 1):
-        j = int(np.argmax(d))
-        idx.append(j)
-        d = np.minimum(d, np.linalg.norm(points - points[j], axis=1))
-    return points[np.array(idx)]
+    first = int(np.random.default_rng(seed).integers(points.shape[0]))
+    return points[_weighted_fps(points, np.ones(points.shape[0]), n, first)]
 
 
 def surface_msm(target: Conductor, n: int, capacitance_F: float, k_c: float = K_COULOMB, name: str | None = None) -> dict:
