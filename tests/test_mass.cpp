@@ -1,6 +1,7 @@
 // Mass properties of the box-and-panel target against paper eqs (5), (6) and Table 2.
 #include <catch2/catch.hpp>
 #include <Eigen/Eigenvalues>
+#include <thread>
 
 #include "touchless/mass.hpp"
 
@@ -148,4 +149,28 @@ TEST_CASE("The cylinder's fitted default models: field self-capacitance, inside 
   }
   CHECK_THROWS_WITH(cylinder_msm_model_from_center(4), Catch::Contains("n_spheres"));
   CHECK_THROWS_WITH(cylinder_msm_model_from_center(0), Catch::Contains("n_spheres"));
+}
+
+TEST_CASE("Generated models are kept: a repeated build, an evicted one and concurrent ones are identical",
+          "[mass][generated]") {
+  // The memo (mass.cpp) must be invisible: the same (n, k_c) gives the same spheres bit for
+  // bit whether kept, rebuilt after eviction (more than 8 other keys) or built by two threads
+  // at once; a different k_c is its own entry.
+  const auto same = [](const SphereSet<Eigen::Dynamic>& a, const SphereSet<Eigen::Dynamic>& b) {
+    return a.size() == b.size() && a.radius() == b.radius() && a.r_B() == b.r_B();
+  };
+  const SphereSet<Eigen::Dynamic> first = generated_msm_model_from_bus(24);
+  CHECK(same(generated_msm_model_from_bus(24), first));
+  for (int n = 30; n < 40; ++n) REQUIRE(generated_msm_model_from_bus(n).size() == n);  // evicts 24
+  CHECK(same(generated_msm_model_from_bus(24), first));
+  const SphereSet<Eigen::Dynamic> other_k = generated_msm_model_from_bus(24, 2 * kCoulomb);
+  CHECK(other_k.size() == 24);
+  CHECK(other_k.radius().isApprox(first.radius(), 1e-12));  // the capacitance match does not depend on k_c
+  SphereSet<Eigen::Dynamic> a, b;
+  std::thread ta([&] { a = generated_msm_model_from_bus(41); });
+  std::thread tb([&] { b = generated_msm_model_from_bus(41); });
+  ta.join();
+  tb.join();
+  CHECK(same(a, b));
+  CHECK(same(generated_msm_model_from_bus(41), a));
 }
