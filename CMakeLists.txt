@@ -23,7 +23,8 @@ if(TOUCHLESS_FUZZ)
     message(FATAL_ERROR "TOUCHLESS_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
   endif()
   # Everything instrumented for coverage and the sanitizers; the fuzz executables link libFuzzer.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -g)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -g
+                      -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/coverage-ignorelist.txt)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -45,7 +45,7 @@ for t in "${TARGETS[@]}"; do
   log=$WORK/$t.log
   echo "campaign: $t, $N executions"
   start=$(date +%s)
-  # Timeout 30 s per input: simulate's wall budget is 0.5 s (+ the 4.5 s the harness allows).
+  # Timeout 30 s per input: simulate's wall budget is 0.1 s (+ the 4.5 s the harness allows).
   if ! "${cmd[@]}" "$corpus" "$seeds" -runs="$N" -max_total_time="$MAXT" -timeout=30 -rss_limit_mb=4096 \
       -print_final_stats=1 -artifact_prefix="$WORK/artifacts/$t-" >"$log" 2>&1; then
     echo "campaign: $t FAILED, see $log and $WORK/artifacts/" >&2

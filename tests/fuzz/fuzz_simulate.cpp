@@ -1,5 +1,5 @@
 // libFuzzer target: validate(Scenario) and a short simulate() (<= 60 s simulated, wall budget
-// Scenario::max_wall_s = 0.5 s) from a byte-decoded scenario: a preset (or the defaults), then a
+// Scenario::max_wall_s = 0.1 s) from a byte-decoded scenario: a preset (or the defaults), then a
 // sequence of (field, value) changes. The outcome must be a Result with finite arrays or an
 // InvalidInput / SimulationError (whose partial result is finite too): never a crash, a
 // hang past the wall budget, a NaN or another exception type.
@@ -20,7 +20,10 @@ using touchless::fuzz::violated;
 
 namespace {
 
-constexpr double kWallBudget_s = 0.5;
+// 0.1 s: an execution that reaches the budget only integrates on (tight tolerances, tiny
+// steps); at 0.5 s those were 77 % of the CPU time of a corpus replay. At 0.1 s the same 600
+// corpus inputs replay 2.2x faster and reach the same coverage (cov 8,728 against 8,709).
+constexpr double kWallBudget_s = 0.1;
 // The budget is checked every 256 right-hand-side calls and on the output grid; the set-up
 // before the integration (optimizer, a generated truth model built for validate, the geometry
 // check and the run) is not budgeted. A hang is judged on the process's CPU time, not the
