@@ -2,9 +2,18 @@
 
 from __future__ import annotations
 
+import signal
+
 import pytest
 
 import touchless
+
+# A suite started in the background by a shell without job control inherits SIGINT ignored,
+# and so would every child: the Ctrl-C tests (test_cli, test_sweep_local) would see their
+# SIGINT ignored and the run finish. Ignored dispositions survive exec, handlers do not, so
+# a handler here gives the children the default.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")
