@@ -132,40 +132,7 @@ void lattice(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, const E
                       Eigen::Vector3d((i + 0.5) * size.x() / cells.x(), (j + 0.5) * size.y() / cells.y(),
                                       (k + 0.5) * size.z() / cells.z()));
 }
-}  // namespace
 
-namespace {
-SphereSet<Eigen::Dynamic> build_generated_model(int n, double k_c);
-}  // namespace
-
-SphereSet<Eigen::Dynamic> generated_msm_model_from_bus(int n, double k_c) {
-  if (n < 10 || n > 400) detail::fail("n_spheres", n, "a generated model has 10..400 spheres");
-  // A run builds its truth model three times (validate, the contact check, the run), and the
-  // radius bisection costs 120 Cholesky factorisations of n x n: 0.87 s at n = 400 in a
-  // Release build, most of a short run. The result is a pure function of (n, k_c), so the
-  // last few are kept (bounded: a sweep over k_c must not grow memory), under a lock for
-  // the thread pool. A copy is returned; the build runs outside the lock.
-  struct Entry {
-    int n;
-    double k_c;
-    SphereSet<Eigen::Dynamic> model;
-  };
-  constexpr std::size_t kKept = 8;
-  static std::mutex mutex;
-  static std::deque<Entry> kept;
-  {
-    const std::lock_guard<std::mutex> lock(mutex);
-    for (const Entry& e : kept)
-      if (e.n == n && e.k_c == k_c) return e.model;
-  }
-  SphereSet<Eigen::Dynamic> model = build_generated_model(n, k_c);
-  const std::lock_guard<std::mutex> lock(mutex);
-  kept.push_front(Entry{n, k_c, model});
-  if (kept.size() > kKept) kept.pop_back();
-  return model;
-}
-
-namespace {
 SphereSet<Eigen::Dynamic> build_generated_model(int n, double k_c) {
   // Bus: a full b x b x b lattice; panel: an nx x nz grid with nx = 2 where the count
   // allows (else 1). Both keep the model symmetric in x, like the body.
@@ -213,6 +180,33 @@ SphereSet<Eigen::Dynamic> build_generated_model(int n, double k_c) {
   return SphereSet<Eigen::Dynamic>(0.5 * (lo + hi) * spacing, P, "generated_msm_model");
 }
 }  // namespace
+
+SphereSet<Eigen::Dynamic> generated_msm_model_from_bus(int n, double k_c) {
+  if (n < 10 || n > 400) detail::fail("n_spheres", n, "a generated model has 10..400 spheres");
+  // A run builds its truth model three times (validate, the contact check, the run), and the
+  // radius bisection costs 120 Cholesky factorisations of n x n: 0.87 s at n = 400 in a
+  // Release build, most of a short run. The result is a pure function of (n, k_c), so the
+  // last few are kept (bounded: a sweep over k_c must not grow memory), under a lock for
+  // the thread pool. A copy is returned; the build runs outside the lock.
+  struct Entry {
+    int n;
+    double k_c;
+    SphereSet<Eigen::Dynamic> model;
+  };
+  constexpr std::size_t kKept = 8;
+  static std::mutex mutex;
+  static std::deque<Entry> kept;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (const Entry& e : kept)
+      if (e.n == n && e.k_c == k_c) return e.model;
+  }
+  SphereSet<Eigen::Dynamic> model = build_generated_model(n, k_c);
+  const std::lock_guard<std::mutex> lock(mutex);
+  kept.push_front(Entry{n, k_c, model});
+  if (kept.size() > kKept) kept.pop_back();
+  return model;
+}
 
 }  // namespace touchless
 
