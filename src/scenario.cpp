@@ -126,6 +126,20 @@ void validate(const Scenario& s) {
   if (s.timing == ControlTiming::Continuous && s.dwell_s == 0.0)
     fail("dwell_s", s.dwell_s,
          "continuous control needs a minimum dwell > 0: the ideal law slides and switches without bound (docs/model.md §5)");
+  if (s.r0_H_m.has_value() != s.v0_H_m_s.has_value())
+    throw InvalidInput(s.r0_H_m ? "v0_H_m_s" : "r0_H_m", "None", "r0_H_m and v0_H_m_s are given together");
+  if (s.r0_H_m) detail::require_finite_vec("r0_H_m", *s.r0_H_m);
+  if (s.v0_H_m_s) detail::require_finite_vec("v0_H_m_s", *s.v0_H_m_s);
+  if (s.r0_H_m && s.relative_motion != RelativeMotion::Orbit)
+    throw InvalidInput("r0_H_m", "given", "an initial relative state needs relative_motion = 'orbit'");
+  require_positive("keep_out_m", s.keep_out_m);
+  if (s.potential_law != "energy" && s.potential_law != "momentum-energy")
+    throw InvalidInput("potential_law", s.potential_law, "must be 'energy' or 'momentum-energy'");
+  if (!(s.law_p >= 1 && s.law_p <= 50)) fail("law_p", s.law_p, "must be in [1, 50]");
+  if (!(s.law_energy_cap == 0 || (s.law_energy_cap >= 1 && s.law_energy_cap <= 100)))
+    fail("law_energy_cap", s.law_energy_cap, "must be 0 (no cap) or in [1, 100] (a multiple of T0)");
+  if (!(s.switch_hysteresis >= 0 && s.switch_hysteresis <= 0.5))
+    fail("switch_hysteresis", s.switch_hysteresis, "must be in [0, 0.5]");
   require_positive("mean_motion_rad_s", s.mean_motion_rad_s);
   // Found by fuzz_simulate: n = 2.9e-319 (subnormal) passed, and the LROE of the partial
   // result (which divide by n) were inf and NaN.

@@ -21,6 +21,7 @@
 #include "touchless/mass.hpp"
 #include "touchless/msm.hpp"
 #include "touchless/orbit.hpp"
+#include "touchless/potential_law.hpp"
 #include "touchless/scenario.hpp"
 
 namespace touchless {
@@ -184,6 +185,18 @@ class DetumbleModel {
     cm_error_B_ = s.believed_cm_B_m ? Eigen::Vector3d(truth_mp.cm_B_m - *s.believed_cm_B_m)
                                     : Eigen::Vector3d::Zero();
     feedforward_is_truth_ = cm_error_B_.isZero(0.0) && same_interaction(truth_, control_) && !sensing_on();
+    law_ = s.potential_law == "momentum-energy"
+               ? ScenarioLaw(ScenarioLaw::Kind::MomentumEnergy,
+                             MomentumEnergyLaw{s.law_p, s.law_energy_cap > 0 ? s.law_energy_cap
+                                                                             : std::numeric_limits<double>::infinity()})
+               : ScenarioLaw();
+    principal_ = principal_moments(I_);
+  }
+
+  //! Fixes the law's reference energy T0 from the initial state (the event loop calls it at t = 0).
+  void start(const State& y0) {
+    const Eigen::Matrix3d C_BN = dcm_BN(normalized(Quat(y0.segment<4>(Idx::quat))));
+    T0_J_ = kinetic_energy(I_, omega_hat(y0, C_BN));
   }
 
   //! True when the control model is the truth at the same CM: the feed-forward force is the
@@ -221,19 +234,41 @@ class DetumbleModel {
     return potential_coefficient(s_.phi_max_V, s_.saturated, w_hat.norm(), s_.saturation_eps, s_.omega_sat_rad_s);
   }
 
-  //! Switching function s = phi_T omega_hat^T L_ST_hat with the control model.
-  double switching(double t, const State& y) const {
-    if (!s_.potentials_on) return 1.0;
+  //! The switching function s = phi_T w^T L_ST with the control model and the law's w
+  //! (potential_law.hpp; the paper's law: w = omega_hat, eq 11), and the largest |s| the
+  //! geometry allows, |phi_T| |w| |L_ST|, the scale of the hysteresis.
+  struct Switching {
+    double s = 1.0, scale = 0.0;
+  };
+  Switching switching_value(double t, const State& y) const {
+    if (!s_.potentials_on) return {};
     Eigen::Matrix3d C_BN, C_BH;
     Eigen::Vector3d r_B;
     geometry(t, y, C_BN, C_BH, r_B);
     const double phi_T = sensing_on() ? sensed_phi_T(t) : s_.phi_T_V;  // what the controller reads
     control_.evaluate(r_B + cm_error_B_, s_.phi_max_V, phi_T, control_res_);
-    return switching_function(omega_hat(y, C_BN), control_res_.L_ST_B, phi_T);
+    LawInput in;
+    in.omega_B = omega_hat(y, C_BN);
+    in.inertia_B = &I_;
+    in.T0_J = T0_J_;
+    in.principal_kg_m2 = principal_;
+    const Eigen::Vector3d w = law_.switching_vector_B(in);
+    return {switching_function(w, control_res_.L_ST_B, phi_T), std::abs(phi_T) * w.norm() * control_res_.L_ST_B.norm()};
+  }
+  double switching(double t, const State& y) const { return switching_value(t, y).s; }
+
+  //! The event function of the held sign: positive while it is right (or wrong by less than
+  //! the hysteresis band), zero where a switch is due.
+  double switch_margin(double t, const State& y) const {
+    const Switching v = switching_value(t, y);
+    return -sign * v.s + s_.switch_hysteresis * v.scale;
   }
 
   //! Lyapunov-optimal sign at (t, y): -sign(s), ties keep the current sign (eq 11).
   double optimal_sign(double t, const State& y) const { return lyapunov_potential(switching(t, y), 1.0, sign); }
+  //! The sign to hold after a decision point (a dwell end, a sample): the held one unless it
+  //! is wrong beyond the hysteresis band.
+  double decided_sign(double t, const State& y) const { return switch_margin(t, y) < 0 ? -sign : sign; }
 
   //! Commanded servicer potential [V] at (t, y) with the held sign.
   double phi_S(double t, const State& y) const {
@@ -408,6 +443,9 @@ class DetumbleModel {
   double mass_factor_;
   Eigen::Vector3d cm_error_B_;
   bool feedforward_is_truth_ = false;
+  ScenarioLaw law_;
+  Eigen::Vector3d principal_ = Eigen::Vector3d::Zero();
+  double T0_J_ = 0;
   Truth truth_;
   Control control_;
   mutable typename Truth::Result truth_res_;

@@ -44,6 +44,7 @@ struct RunStats {
   double charging_wall_s = 0;            //!< [s] wall time of the charging propagations
   long charging_reused = 0;              //!< switch transitions reused (Scenario::charging_reuse_rtol)
   long charging_window_restarts = 0;     //!< restarts where an averaged window closed without a switch
+  double min_separation_m = 0;           //!< [m] smallest |r| on the output grid and at the switches
 };
 
 //! The fields of RunStats (fields.hpp): v(name, member, doc); Result.stats in Python.
@@ -80,6 +81,8 @@ void visit_members(FieldTag<RunStats>, V&& v) {
     "switch transitions taken from an earlier identical one within charging_reuse_rtol (charging on)");
   v("charging_window_restarts", &S::charging_window_restarts,
     "restarts where an averaged transition window closed without a switch (charging_transitions 'averaged')");
+  v("min_separation_m", &S::min_separation_m,
+    "[m] smallest servicer-to-target-CM distance on the output grid and at the switches (compare keep_out_m)");
 }
 
 //! Time histories on the output grid (docs/model.md §3-§4) and run statistics.

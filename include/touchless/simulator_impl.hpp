@@ -59,7 +59,7 @@ class Simulator final : public Callbacks {
   void reference_motion(double t, Vector6d& x, Vector6d& xdot) override { model_.reference_motion(t, x, xdot); }
   double root(double t, const State& y) override {
     if (in_dwell_) return 1.0;  // masked: the held sign may not change before the dwell ends
-    return -model_.sign * model_.switching(t, y);
+    return model_.switch_margin(t, y);
   }
 
   Result run(const ProgressFn& progress) {
@@ -80,6 +80,7 @@ class Simulator final : public Callbacks {
         readings_ = ReadingErrors(s_);
         model_.sensing_error = readings_.read(0.0);
       }
+      model_.start(y);
       model_.sign = s_.potentials_on ? model_.optimal_sign(0.0, y) : 1.0;
     } catch (const std::exception& e) {
       // The first evaluation of the control model (found by fuzz_simulate: a reference orbit
@@ -125,6 +126,7 @@ class Simulator final : public Callbacks {
     };
     auto switch_now = [&](double ts, State& ys) {
       integ.exact_state(ts, ys);  // with the sign still held: ys may be dense output
+      note_separation(res, ys);
       model_.sign = -model_.sign;
       ++res.stats.switches;
       if (charging_) {
@@ -212,13 +214,13 @@ class Simulator final : public Callbacks {
         if (window_closed) model_.achieved.window_open = false, window_end_ = kInf;
         if (in_dwell_ && t >= dwell_end - eps) {
           in_dwell_ = false;
-          if (model_.optimal_sign(t, y) != model_.sign) {
+          if (model_.decided_sign(t, y) != model_.sign) {
             ++res.stats.dwell_holds;
             switch_now(t, y);
           }
         } else if (sampled && t >= next_sample - eps) {
           next_sample += s_.control_period_s;
-          if (model_.optimal_sign(t, y) != model_.sign) switch_now(t, y);
+          if (model_.decided_sign(t, y) != model_.sign) switch_now(t, y);
         }
         if (window_closed && res.stats.restarts == restarts0) {
           const auto r0 = Clock::now();
@@ -444,8 +446,8 @@ class Simulator final : public Callbacks {
     if (s_.relative_motion == RelativeMotion::Orbit) {
       Eigen::Vector3d r, v;
       lroe_to_rv(X_r_, s_.mean_motion_rad_s, 0.0, r, v);  // start on the reference orbit
-      y.segment<3>(Idx::r) = r;
-      y.segment<3>(Idx::v) = v;
+      y.segment<3>(Idx::r) = s_.r0_H_m ? *s_.r0_H_m : r;  // or where a previous segment ended
+      y.segment<3>(Idx::v) = s_.v0_H_m_s ? *s_.v0_H_m_s : v;
     }
     return y;
   }
@@ -481,7 +483,14 @@ class Simulator final : public Callbacks {
     r.phi_S_read_V.conservativeResize(n);
     r.phi_T_read_V.conservativeResize(n);
   }
+  void note_separation(Result& r, const State& y) const {
+    const double d = s_.relative_motion == RelativeMotion::FixedInertial ? s_.fixed_offset_N_m.norm()
+                                                                         : y.segment<3>(Idx::r).norm();
+    if (!(d >= r.stats.min_separation_m)) r.stats.min_separation_m = d;
+  }
   void record(Result& r, long k, double t, const State& y) const {
+    if (k == 0) r.stats.min_separation_m = std::numeric_limits<double>::infinity();
+    note_separation(r, y);
     const Quat b = y.segment<4>(Idx::quat);
     const Eigen::Vector3d w = y.segment<3>(Idx::omega);
     const Eigen::Matrix3d& I = model_.inertia();

@@ -169,6 +169,19 @@ const std::vector<Set>& extension_setters() {
   return table;
 }
 
+//! The potential-law fields (issue 19): a third table, after the second, for the same reason.
+const std::vector<Set>& law_setters() {
+  static const std::vector<Set> table = {
+      [](Scenario& s, FuzzedDataProvider& p) {
+        s.potential_law = pick(p, {"energy", "momentum-energy", "greedy"});
+      },
+      [](Scenario& s, FuzzedDataProvider& p) { s.law_p = value(p, -1, 60); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.law_energy_cap = value(p, -1, 200); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.switch_hysteresis = value(p, -0.1, 1); },
+  };
+  return table;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -193,6 +206,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int more_changes = p.remaining_bytes() > 0 ? p.ConsumeIntegral<unsigned char>() % 10 : 0;
   for (int c = 0; c < more_changes && p.remaining_bytes() > 0; ++c)
     more[p.ConsumeIntegral<unsigned char>() % more.size()](s, p);
+  const auto& laws = law_setters();
+  const int law_changes = p.remaining_bytes() > 0 ? p.ConsumeIntegral<unsigned char>() % 5 : 0;
+  for (int c = 0; c < law_changes && p.remaining_bytes() > 0; ++c)
+    laws[p.ConsumeIntegral<unsigned char>() % laws.size()](s, p);
   s.max_wall_s = kWallBudget_s;
 
   try {

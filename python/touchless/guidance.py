@@ -1,0 +1,430 @@
+"""Guidance beyond the paper (docs/model.md §9): the reach map, the torque authority about
+the principal axes, a relative-orbit planner on the current spin state, and the re-planned
+run that flies it.
+
+- :func:`reach_map` - the energy rate the potential law can extract on average, from the
+  control model, as a function of the servicer's direction (in N) and distance, for a given
+  spin state: the torque-free motion over ``window_s`` carries the body under a servicer held
+  at each direction, and the greedy sign (eq 11) is taken at every instant.
+- :func:`axis_authority` - the largest and the median switchable torque
+  phi_max |phi_T| |e_i . L_ST| about each principal axis e_i, over directions at a distance.
+- :func:`plan_orbit` - the natural CW orbit (LROE, no drift) that maximises the mean reach
+  over one orbit, with every sampled |r| at or above the approach distance.
+- :func:`replanned_run` - a run in segments: at the start of each the orbit is planned on the
+  current state, and the LROE feedback flies the transfer from where the servicer is
+  (Scenario.r0_H_m, v0_H_m_s); Delta-V, switches and the smallest separation are summed over
+  the segments.
+
+The control model's torque about the CM is what the maps use: they say what the controller
+can do with what it believes, not what the truth would do.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._core import Scenario
+
+__all__ = [
+    "Plan",
+    "ReplannedResult",
+    "axis_authority",
+    "control_interaction",
+    "dcm_BN",
+    "plan_orbit",
+    "reach_map",
+    "replanned_run",
+]
+
+
+def dcm_BN(q: Any) -> np.ndarray:
+    """[BN] from Euler parameters beta_BN (scalar first), as the engine's dcm_BN (attitude.hpp)."""
+    b0, b1, b2, b3 = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array(
+        [
+            [b0 * b0 + b1 * b1 - b2 * b2 - b3 * b3, 2 * (b1 * b2 + b0 * b3), 2 * (b1 * b3 - b0 * b2)],
+            [2 * (b1 * b2 - b0 * b3), b0 * b0 - b1 * b1 + b2 * b2 - b3 * b3, 2 * (b2 * b3 + b0 * b1)],
+            [2 * (b1 * b3 + b0 * b2), 2 * (b2 * b3 - b0 * b1), b0 * b0 - b1 * b1 - b2 * b2 + b3 * b3],
+        ]
+    )
+
+
+def _quat_from_dcm(C: np.ndarray) -> np.ndarray:
+    """Euler parameters (scalar first, b0 >= 0) of a DCM (Sheppard's method)."""
+    tr = np.trace(C)
+    b2 = np.array([(1 + tr) / 4, (1 + 2 * C[0, 0] - tr) / 4, (1 + 2 * C[1, 1] - tr) / 4, (1 + 2 * C[2, 2] - tr) / 4])
+    i = int(np.argmax(b2))
+    b = np.zeros(4)
+    b[i] = math.sqrt(b2[i])
+    if i == 0:
+        b[1] = (C[1, 2] - C[2, 1]) / (4 * b[0])
+        b[2] = (C[2, 0] - C[0, 2]) / (4 * b[0])
+        b[3] = (C[0, 1] - C[1, 0]) / (4 * b[0])
+    elif i == 1:
+        b[0] = (C[1, 2] - C[2, 1]) / (4 * b[1])
+        b[2] = (C[0, 1] + C[1, 0]) / (4 * b[1])
+        b[3] = (C[2, 0] + C[0, 2]) / (4 * b[1])
+    elif i == 2:
+        b[0] = (C[2, 0] - C[0, 2]) / (4 * b[2])
+        b[1] = (C[0, 1] + C[1, 0]) / (4 * b[2])
+        b[3] = (C[1, 2] + C[2, 1]) / (4 * b[2])
+    else:
+        b[0] = (C[0, 1] - C[1, 0]) / (4 * b[3])
+        b[1] = (C[2, 0] + C[0, 2]) / (4 * b[3])
+        b[2] = (C[1, 2] + C[2, 1]) / (4 * b[3])
+    return b if b[0] >= 0 else -b
+
+
+def _dcm_NH(nt: float) -> np.ndarray:
+    """[NH] at Hill angle n t (control.hpp dcm_NH): columns o_r, o_theta, o_h in N."""
+    c, s = math.cos(nt), math.sin(nt)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def control_interaction(s: Scenario) -> _core.MsmInteraction:
+    """The controller's MSM model of scenario s about the CM it believes in (one servicer sphere)."""
+    cm = np.asarray(s.believed_cm_B_m if s.believed_cm_B_m is not None else s.mass_properties().cm_B_m, dtype=float)
+    if s.control_model is not None:
+        m = s.control_model
+        radii = np.asarray(m["radius_m"], dtype=float)
+        pos = np.asarray(m["position_O_m"], dtype=float) - cm
+    else:
+        if s.target != "box-and-panel":
+            raise ValueError(f"target = {s.target!r}: give control_model for the reach map of this target")
+        radii, pos = _core.msm_model(int(s.control_spheres), cm)
+    return _core.MsmInteraction(np.asarray(radii), np.asarray(pos), float(s.servicer_radius_m), float(s.k_c))
+
+
+def _torque_free(s: Scenario, quat_BN: Any, omega_BN_B: Any, window_s: float, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """Attitudes and rates of the torque-free motion from (quat, omega) over window_s (the engine, potentials off)."""
+    from .scenarios import scenario
+
+    dt = window_s / samples
+    r = _core.simulate(
+        scenario(
+            s,
+            potentials_on=False,
+            hours=window_s / 3600.0,
+            output_dt_s=dt,
+            quat0_BN=[float(x) for x in quat_BN],
+            omega0_BN_B_rad_s=[float(x) for x in omega_BN_B],
+            r0_H_m=None,
+            v0_H_m_s=None,
+            orbit="lead-follower",
+        )
+    )
+    return np.asarray(r.quat_BN)[:samples], np.asarray(r.omega_BN_B)[:samples]
+
+
+def reach_map(
+    s: Scenario,
+    directions_N: Any,
+    distances_m: Any,
+    quat_BN: Any = None,
+    omega_BN_B: Any = None,
+    *,
+    window_s: float = 1800.0,
+    samples: int = 90,
+) -> np.ndarray:
+    """[W] mean energy rate the paper's greedy sign extracts (positive: T falls), shape
+    (len(distances_m), len(directions_N)): the servicer held at d u_N (u_N a row of
+    directions_N, unit vectors in N, d in distances_m [m]) while the target turns torque-free
+    from (quat_BN, omega_BN_B) (default: the scenario's initial state) over window_s, sampled
+    ``samples`` times. At each instant the rate is -omega . (phi_max^2 L_SS + phi_T^2 L_TT)
+    + phi_max |phi_T| |omega . L_ST| with the control model (docs/model.md §9.1)."""
+    dirs = np.atleast_2d(np.asarray(directions_N, dtype=float))
+    if dirs.shape[1] != 3 or not np.all(np.isfinite(dirs)):
+        raise ValueError(f"directions_N: expected finite (k, 3) unit vectors, got shape {dirs.shape}")
+    dirs = dirs / np.linalg.norm(dirs, axis=1, keepdims=True)
+    dists = np.atleast_1d(np.asarray(distances_m, dtype=float))
+    if not np.all(np.isfinite(dists)) or np.any(dists <= 0):
+        raise ValueError(f"distances_m = {dists.tolist()}: must be positive and finite")
+    q0 = s.quat0_BN if quat_BN is None else quat_BN
+    w0 = s.omega0_BN_B_rad_s if omega_BN_B is None else omega_BN_B
+    if not (window_s > 0 and math.isfinite(window_s)):
+        raise ValueError(f"window_s = {window_s!r}: must be positive")
+    if samples < 1:
+        raise ValueError(f"samples = {samples!r}: must be >= 1")
+    quats, omegas = _torque_free(s, q0, w0, window_s, samples)
+    it = control_interaction(s)
+    phi_S, phi_T = float(s.phi_max_V), float(s.phi_T_V)
+    out = np.zeros((dists.size, dirs.shape[0]))
+    for q, w in zip(quats, omegas, strict=True):
+        C = dcm_BN(q)
+        u_B = dirs @ C.T  # rows: C u_N
+        for a, d in enumerate(dists):
+            for j in range(u_B.shape[0]):
+                e = it.evaluate(d * u_B[j], phi_S, phi_T)
+                fixed = w @ (phi_S * phi_S * np.asarray(e.L_SS) + phi_T * phi_T * np.asarray(e.L_TT))
+                out[a, j] += -fixed + phi_S * abs(phi_T) * abs(w @ np.asarray(e.L_ST))
+    return out / len(quats)
+
+
+def axis_authority(s: Scenario, distance_m: float, directions: int = 400) -> dict[str, Any]:
+    """Switchable torque phi_max |phi_T| |e_i . L_ST| [N m] about each principal axis e_i
+    (ascending moments) of the control model, over ``directions`` servicer directions in B
+    at distance_m: its maximum and median, with the principal moments and axes."""
+    from .studies._common import fibonacci_sphere
+
+    inertia = np.asarray(s.mass_properties().inertia_cm_B_kg_m2, dtype=float)
+    lam, V = np.linalg.eigh(inertia)
+    it = control_interaction(s)
+    phi_S, phi_T = float(s.phi_max_V), float(s.phi_T_V)
+    L = np.array([it.evaluate(distance_m * u, phi_S, phi_T).L_ST for u in fibonacci_sphere(directions)])
+    about = np.abs(L @ V) * phi_S * abs(phi_T)
+    return {
+        "distance_m": float(distance_m),
+        "principal_kg_m2": lam.tolist(),
+        "axes_B": V.T.tolist(),
+        "max_N_m": about.max(axis=0).tolist(),
+        "median_N_m": np.median(about, axis=0).tolist(),
+    }
+
+
+# --- The orbit planner -----------------------------------------------------------------
+
+
+def _cw_matrices(n: float, t: np.ndarray) -> np.ndarray:
+    """(k, 3, 6) maps from LROE X = [A1, A2, x_off, y_off, B1, B2] to r_H at times t (eq 12)."""
+    c, s = np.cos(n * t), np.sin(n * t)
+    M = np.zeros((t.size, 3, 6))
+    M[:, 0, 0], M[:, 0, 1], M[:, 0, 2] = c, -s, 1.0
+    M[:, 1, 0], M[:, 1, 1], M[:, 1, 2], M[:, 1, 3] = -2 * s, -2 * c, -1.5 * n * t, 1.0
+    M[:, 2, 4], M[:, 2, 5] = c, -s
+    return M
+
+
+@dataclass
+class Plan:
+    """A planned orbit: X_r [m] (LROE), its mean reach [W] and the separations it keeps."""
+
+    X_r_m: np.ndarray
+    mean_reach_W: float
+    min_separation_m: float
+    max_separation_m: float
+    candidates: int
+    alternatives: list[np.ndarray] = field(default_factory=list)
+    transfer_min_separation_m: float = math.nan  #: [m] on the checked transfer (replanned_run)
+
+
+def plan_orbit(
+    s: Scenario,
+    quat_BN: Any = None,
+    omega_BN_B: Any = None,
+    *,
+    approach_m: float | None = None,
+    directions: int = 160,
+    candidates: int = 4000,
+    seed: int = 0,
+    samples: int = 72,
+    alternatives: int = 6,
+) -> Plan:
+    """The drift-free natural CW orbit (x_off = 0) whose mean reach over one orbit is largest,
+    scaled so that its smallest sampled |r| is approach_m (default: 1.02 keep_out_m): random
+    LROE directions, then a shrinking local search around the best. The reach map is taken
+    at 1, 1.5 and 2.25 times approach_m on ``directions`` Fibonacci directions in N and
+    interpolated linearly in log distance (nearest direction); the H frame of the plan is
+    N at t = 0 (a segment of :func:`replanned_run`).
+
+    alternatives: how many of the best random candidates are kept in Plan.alternatives, for
+    a transfer that would come too close."""
+    from .studies._common import fibonacci_sphere
+
+    d0 = float(approach_m if approach_m is not None else 1.02 * s.keep_out_m)
+    if not (d0 >= s.keep_out_m and math.isfinite(d0)):
+        raise ValueError(f"approach_m = {d0!r}: must be finite and >= keep_out_m = {s.keep_out_m}")
+    grid = fibonacci_sphere(directions)
+    dists = d0 * np.array([1.0, 1.5, 2.25])
+    R = reach_map(s, grid, dists, quat_BN, omega_BN_B)
+    n = float(s.mean_motion_rad_s)
+    t = np.arange(samples) * (2 * math.pi / n) / samples
+    M = _cw_matrices(n, t)
+    NH = np.stack([_dcm_NH(n * ti) for ti in t])
+    rng = np.random.default_rng(seed)
+    free = [0, 1, 3, 4, 5]  # x_off = 0: no along-track drift
+
+    def objective(U: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        X = np.zeros((U.shape[0], 6))
+        X[:, free] = U
+        r = np.einsum("kij,cj->cki", M, X)  # (c, k, 3) in H
+        d = np.linalg.norm(r, axis=2)
+        scale = d0 / d.min(axis=1)
+        X *= scale[:, None]
+        r *= scale[:, None, None]
+        d *= scale[:, None]
+        u_N = np.einsum("kij,ckj->cki", NH, r) / d[:, :, None]
+        j = np.argmax(u_N @ grid.T, axis=2)  # nearest grid direction, (c, k)
+        x = np.clip(np.log(d / d0) / math.log(1.5), 0.0, 2.0)
+        lo = np.floor(np.minimum(x, 1.999)).astype(int)
+        f = x - lo
+        val = (1 - f) * R[lo, j] + f * R[lo + 1, j]
+        return val.mean(axis=1), X, d
+
+    U = rng.normal(size=(candidates, 5))
+    J, X, d = objective(U)
+    best = int(np.argmax(J))
+    u, Jb = U[best].copy(), float(J[best])
+    step = 0.3
+    for _ in range(40):
+        trial = u + step * np.linalg.norm(u) * rng.normal(size=(64, 5))
+        Jt, _, _ = objective(trial)
+        k = int(np.argmax(Jt))
+        if Jt[k] > Jb:
+            u, Jb = trial[k].copy(), float(Jt[k])
+        else:
+            step *= 0.7
+    J1, X1, d1 = objective(u[None, :])
+    # Alternatives for a transfer that is not safe: the best distinct random candidates.
+    order = np.argsort(-J)
+    alts = [X[i] for i in order[: 4 * alternatives] if J[i] > 0][::4][:alternatives]
+    return Plan(X1[0], float(J1[0]), float(d1.min()), float(d1.max()), candidates + 40 * 64, alts)
+
+
+# --- The re-planned run ----------------------------------------------------------------
+
+
+def _safe_transfer(
+    s: Scenario, plan: Plan, X_prev: np.ndarray, r0: Any, v0: Any, q: Any, w: Any, seg_s: float
+) -> np.ndarray:
+    """The first of the plan and its alternatives whose transfer from (r0, v0), flown by the
+    LROE feedback over the segment, keeps |r| >= keep_out_m at every output sample (10 s);
+    else the previous reference X_prev (the servicer is already converging to it). The check
+    runs the engine with the potentials off: with the control model as the truth the
+    feed-forward cancels the electrostatic acceleration, so the path is the same."""
+    from .scenarios import scenario
+
+    for X in (plan.X_r_m, *plan.alternatives):
+        try:
+            chk = _core.simulate(
+                scenario(
+                    s,
+                    potentials_on=False,
+                    orbit="custom",
+                    X_r_m=[float(x) for x in X],
+                    hours=seg_s / 3600.0,
+                    output_dt_s=10.0,
+                    quat0_BN=[float(x) for x in q],
+                    omega0_BN_B_rad_s=[float(x) for x in w],
+                    r0_H_m=[float(x) for x in r0],
+                    v0_H_m_s=[float(x) for x in v0],
+                )
+            )
+        except (ValueError, _core.SimulationError):
+            continue
+        sep = float(chk.stats["min_separation_m"])
+        if sep >= s.keep_out_m:
+            plan.transfer_min_separation_m = sep
+            return np.asarray(X, dtype=float)
+    return np.asarray(X_prev, dtype=float)
+
+
+@dataclass
+class ReplannedResult:
+    """A run of :func:`replanned_run`: the histories joined over the segments (t [s] from the
+    start, T [J], omega_BN_B [rad/s] in B, r_H [m] in the Hill frame of each segment, dV
+    [m/s] summed), the plans and the totals."""
+
+    t: np.ndarray
+    T: np.ndarray
+    omega_BN_B: np.ndarray
+    r_H: np.ndarray
+    dV: np.ndarray
+    plans: list[Plan] = field(default_factory=list)
+    switches: int = 0
+    min_separation_m: float = math.inf
+    wall_s: float = 0.0
+    completed: bool = True
+    error: str = ""
+    scenario: Scenario | None = None
+
+    @property
+    def hours(self) -> np.ndarray:
+        return self.t / 3600.0
+
+
+def replanned_run(
+    s: Scenario,
+    *,
+    replan_h: float = 24.0,
+    approach_m: float | None = None,
+    seed: int = 0,
+    progress: Callable[[float, float], Any] | None = None,
+) -> ReplannedResult:
+    """Runs s in segments of replan_h hours; at the start of each, :func:`plan_orbit` on the
+    current attitude and rate chooses X_r (orbit 'custom'), and from the second segment on
+    the servicer starts where the previous one ended (r0_H_m, v0_H_m_s), so that the LROE
+    feedback flies the transfer and its Delta-V is counted. Each segment's inertial frame is
+    the Hill frame at its start (the dynamics are invariant under that rotation on a circular
+    orbit), so its attitude is carried over as [B N'] = [B N] [N H](n tau)."""
+    import time
+
+    from .scenarios import scenario
+
+    if not (replan_h > 0 and math.isfinite(replan_h)):
+        raise ValueError(f"replan_h = {replan_h!r}: must be positive")
+    if s.relative_motion != "orbit":
+        raise ValueError(f"relative_motion = {s.relative_motion!r}: the re-planned run needs 'orbit'")
+    t0 = time.perf_counter()
+    total_s = float(s.hours) * 3600.0
+    n = float(s.mean_motion_rad_s)
+    q = np.asarray(s.quat0_BN, dtype=float)
+    w = np.asarray(s.omega0_BN_B_rad_s, dtype=float)
+    r0 = v0 = None
+    X_prev = None
+    t_done, dv_done = 0.0, 0.0
+    out = ReplannedResult(np.zeros(0), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), scenario=s)
+    ts, Ts, ws, rs, dvs = [], [], [], [], []
+    k = 0
+    while t_done < total_s * (1 - 1e-12):
+        seg_s = min(replan_h * 3600.0, total_s - t_done)
+        plan = plan_orbit(s, q, w, approach_m=approach_m, seed=seed + k)
+        X_r = plan.X_r_m
+        if r0 is not None:
+            X_r = _safe_transfer(s, plan, X_prev, r0, v0, q, w, seg_s)
+        X_prev = X_r
+        out.plans.append(plan)
+        seg = scenario(
+            s,
+            orbit="custom",
+            X_r_m=X_r.tolist(),
+            hours=seg_s / 3600.0,
+            quat0_BN=q.tolist(),
+            omega0_BN_B_rad_s=w.tolist(),
+            r0_H_m=None if r0 is None else r0.tolist(),
+            v0_H_m_s=None if v0 is None else v0.tolist(),
+        )
+        try:
+            r = _core.simulate(seg)
+        except _core.SimulationError as e:
+            r = e.partial
+            out.completed, out.error = False, f"segment {k} at t = {t_done:.0f} s: {e}"
+        first = 0 if k == 0 else 1  # the segment's first sample is the previous one's last
+        ts.append(t_done + np.asarray(r.t)[first:])
+        Ts.append(np.asarray(r.T)[first:])
+        ws.append(np.asarray(r.omega_BN_B)[first:])
+        rs.append(np.asarray(r.r_H)[first:])
+        dvs.append(dv_done + np.asarray(r.dV)[first:])
+        out.switches += int(r.stats["switches"])
+        out.min_separation_m = min(out.min_separation_m, float(r.stats["min_separation_m"]))
+        if not out.completed or len(r.t) < 2:
+            break
+        tau = float(r.t[-1])
+        C_BN = dcm_BN(np.asarray(r.quat_BN)[-1]) @ _dcm_NH(n * tau)
+        q, w = _quat_from_dcm(C_BN), np.asarray(r.omega_BN_B)[-1].copy()
+        r0, v0 = np.asarray(r.r_H)[-1].copy(), np.asarray(r.v_H)[-1].copy()
+        t_done += tau
+        dv_done = float(dvs[-1][-1])
+        k += 1
+        if progress is not None and progress(t_done, total_s) is False:
+            out.completed, out.error = False, f"cancelled at t = {t_done:.0f} s"
+            break
+    out.t, out.T = np.concatenate(ts), np.concatenate(Ts)
+    out.omega_BN_B, out.r_H, out.dV = np.concatenate(ws), np.concatenate(rs), np.concatenate(dvs)
+    out.wall_s = time.perf_counter() - t0
+    return out

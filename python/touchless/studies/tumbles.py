@@ -1,0 +1,253 @@
+"""The tumble Monte Carlo (``touchless study tumbles``): does a guidance detumble any tumble?
+
+N seeded random tumble states (|omega0| fixed or uniform in a range, its direction uniform
+on the sphere in B, the initial attitude a uniform random unit quaternion), each run with
+every guidance on the same states. docs/model.md §9 explains the guidances and the stall
+they are judged on.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..scenarios import scenario
+from ..sweep.metrics import first_crossing_h
+from ._common import RunSettings, _f, _save, finish
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from ..result import Result
+
+#: The guidances compared: name -> scenario overrides. "paper" is the paper's law (eqs 9-11)
+#: on its optimized orbit; "vp" the momentum-energy law V_p (docs/model.md §9).
+GUIDANCES: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "vp": {"potential_law": "momentum-energy", "law_p": 8.0, "law_energy_cap": 1.5},
+}
+
+#: The energy levels T/T0 whose first crossing is timed, and the times T/T0 is read at [h].
+LEVELS = {1e-2: "1e-2", 1e-3: "1e-3"}
+READ_AT_H = (24.0, 120.0, 240.0, 720.0)
+
+#: The study's configurations: name -> scenario overrides on the base preset.
+CONFIGURATIONS: dict[str, dict[str, Any]] = {
+    "table3": {},  # Table 3 3-sphere truth and control (fig8's set-up)
+}
+
+
+def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval (95 % by default) of a binomial proportion k / n."""
+    if n <= 0:
+        return (math.nan, math.nan)
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return (max(0.0, c - h), min(1.0, c + h))
+
+
+def tumble_metrics(r: Result) -> dict[str, Any]:
+    """The study's row of one run: T/T0 at READ_AT_H, first times to LEVELS, Delta-V, the
+    smallest separation on the output grid, switches, the final spin axis in B (unit
+    omega_B/N, sign chosen with a non-negative largest component) and the final I_d / I_min."""
+    hours = np.asarray(r.hours, dtype=float)
+    T = np.asarray(r.T, dtype=float)
+    ratio = T / T[0]
+    out: dict[str, Any] = {"hours_simulated": float(hours[-1]), "T_final_ratio": float(ratio[-1])}
+    for h in READ_AT_H:
+        out[f"T_{h:g}h"] = float(np.interp(h, hours, ratio)) if hours[-1] >= h - 1e-9 else math.nan
+    for level, tag in LEVELS.items():
+        out[f"t_{tag}_h"] = first_crossing_h(hours, ratio, level)
+    out["T_peak_ratio"] = float(ratio.max())
+    out["dV_m_s"] = float(r.dV[-1])
+    out["min_separation_m"] = float(np.linalg.norm(np.asarray(r.r_H, dtype=float), axis=1).min())
+    out["switches"] = int(r.stats.get("switches", 0))
+    out["engine_wall_s"] = float(r.stats.get("wall_s", math.nan))
+    w = np.asarray(r.omega_BN_B[-1], dtype=float)
+    n = float(np.linalg.norm(w))
+    axis = w / n if n > 0 else np.zeros(3)
+    if n > 0 and axis[np.argmax(np.abs(axis))] < 0:
+        axis = -axis
+    for k, c in enumerate("xyz"):
+        out[f"spin_axis_{c}"] = float(axis[k])
+    inertia = np.asarray(r.scenario.mass_properties().inertia_cm_B_kg_m2, dtype=float)
+    H = inertia @ w
+    two_T = float(w @ H)
+    I_min = float(np.linalg.eigvalsh(inertia)[0])
+    out["I_d_ratio"] = float(H @ H / two_T / I_min) if two_T > 0 else math.nan
+    return out
+
+
+def _uniform_quaternion(rng: np.random.Generator) -> list[float]:
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    return [float(x) for x in (q if q[0] >= 0 else -q)]
+
+
+def _tumble_sampler(omega_deg_s: float | tuple[float, float]) -> Any:
+    lo, hi = (omega_deg_s, omega_deg_s) if isinstance(omega_deg_s, int | float) else omega_deg_s
+    if not (0 < lo <= hi and math.isfinite(hi)):
+        raise ValueError(f"omega_deg_s = {omega_deg_s!r}: must be > 0 (or a range 0 < lo <= hi)")
+
+    def draw(rng: np.random.Generator) -> list[float]:
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        mag = lo if lo == hi else float(rng.uniform(lo, hi))
+        return [float(x) for x in math.radians(mag) * d]
+
+    return draw
+
+
+def tumbles(
+    out_dir: str | os.PathLike[str],
+    *,
+    hours: float = 240.0,
+    n: int = 20,
+    omega_deg_s: float | tuple[float, float] = 2.0,
+    seed: int = 19,
+    guidances: Sequence[str] | Mapping[str, Mapping[str, Any]] = ("paper", "vp"),
+    configuration: str = "table3",
+    base: str = "fig8",
+    workers: int | None = None,
+    client: Any = None,
+    processes: bool = False,
+    progress: bool | str = True,
+) -> dict[str, Any]:
+    """Tumble Monte Carlo: ``n`` random tumbles (seed ``seed``) on ``base`` (fig8: the optimized
+    orbit, Table 3 3-sphere truth and control, +-20 kV, 1 s dwell), each run for ``hours`` with
+    every guidance (names of :data:`GUIDANCES`, or a mapping name -> overrides). Writes
+    DIR/tumbles.parquet (resumable), DIR/tumbles_success.png (fraction at T/T0 <= 1e-2 and
+    1e-3 against time), DIR/tumbles_axes.png (final spin axes in B) and
+    DIR/tumbles_summary.json (success fractions with Wilson 95 % intervals, median times,
+    Delta-V). Full size: ``n=200, hours=240``."""
+    import pandas as pd
+
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"n = {n!r}: must be an integer >= 1")
+    if not (isinstance(hours, int | float) and 0 < hours <= 24 * 365):
+        raise ValueError(f"hours = {hours!r}: must be in (0, 8760]")
+    if configuration not in CONFIGURATIONS:
+        raise ValueError(f"configuration = {configuration!r}: one of {sorted(CONFIGURATIONS)}")
+    if isinstance(guidances, Mapping):
+        chosen = {str(k): dict(v) for k, v in guidances.items()}
+    else:
+        unknown = [g for g in guidances if g not in GUIDANCES]
+        if unknown:
+            raise ValueError(f"guidances: unknown {unknown}; known: {sorted(GUIDANCES)}")
+        chosen = {g: GUIDANCES[g] for g in guidances}
+    if not chosen:
+        raise ValueError("guidances: at least one")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    table_path = out / "tumbles.parquet"
+    base_s = scenario(base, **CONFIGURATIONS[configuration])
+    # Attitude first, then the rate: the same seed gives the same states for every guidance.
+    samples = {"quat0_BN": _uniform_quaternion, "omega0_BN_B_rad_s": _tumble_sampler(omega_deg_s)}
+    settings = RunSettings(hours=hours, workers=workers, client=client, processes=processes, progress=progress)
+    frames = []
+    for name, overrides in chosen.items():
+        df = settings.sweep(
+            scenario(base_s, **overrides), out=table_path, samples=samples, n=n, seed=seed, metrics=tumble_metrics
+        )
+        df.insert(0, "guidance", name)
+        df["state"] = np.arange(len(df))
+        frames.append(df)
+    runs = pd.concat(frames, ignore_index=True)
+    runs.to_csv(out / "tumbles_runs.csv", index=False)
+
+    summary: dict[str, Any] = {
+        "base": base,
+        "configuration": configuration,
+        "n": n,
+        "seed": seed,
+        "omega_deg_s": omega_deg_s,
+        "hours": hours,
+        "guidances": {k: dict(v) for k, v in chosen.items()},
+        "results": {},
+    }
+    for name in chosen:
+        sub = runs[runs["guidance"] == name]
+        ok = sub[sub["status"] == "ok"]
+        res: dict[str, Any] = {"runs": int(len(sub)), "failed_runs": int(len(sub) - len(ok))}
+        for level, tag in LEVELS.items():
+            for h in (h for h in READ_AT_H if h <= hours + 1e-9):
+                k = int((sub[f"t_{tag}_h"] <= h).sum())
+                lo, hi = wilson_interval(k, len(sub))
+                res[f"success_{tag}_{h:g}h"] = {"k": k, "fraction": k / len(sub), "wilson95": [lo, hi]}
+            t = sub[f"t_{tag}_h"].to_numpy(dtype=float)
+            t = np.where(np.isnan(t), np.inf, t)  # not reached: later than any time
+            med = float(np.median(t)) if len(t) else math.nan
+            res[f"median_t_{tag}_h"] = None if not math.isfinite(med) else med
+        res["median_T_final_ratio"] = _f(np.median(sub["T_final_ratio"]))
+        res["max_T_final_ratio"] = _f(sub["T_final_ratio"].max())
+        res["median_T_peak_ratio"] = _f(np.median(sub["T_peak_ratio"]))
+        res["max_T_peak_ratio"] = _f(sub["T_peak_ratio"].max())
+        res["dV_m_s"] = {q: _f(sub["dV_m_s"].quantile(x)) for q, x in (("median", 0.5), ("p90", 0.9), ("max", 1.0))}
+        res["min_separation_m"] = _f(sub["min_separation_m"].min())
+        res["median_switches"] = _f(np.median(sub["switches"]))
+        stalled = sub[sub["T_final_ratio"] > 1e-2]
+        res["stalled_minor_axis"] = int((stalled["I_d_ratio"] < 1.2).sum())
+        summary["results"][name] = res
+    if "paper" in chosen and len(chosen) > 1:
+        ref = runs[runs["guidance"] == "paper"].set_index("state")["dV_m_s"]
+        for name in chosen:
+            if name == "paper":
+                continue
+            r = runs[runs["guidance"] == name].set_index("state")["dV_m_s"] / ref
+            summary["results"][name]["dV_over_paper"] = {
+                "median": _f(r.median()),
+                "max": _f(r.max()),
+                "fraction_within_2x": _f((r <= 2.0).mean()),
+            }
+    paths = _figures(out, runs, list(chosen), hours, n, omega_deg_s)
+    return finish(out, "tumbles", summary, paths, table_path)
+
+
+def _figures(
+    out: Path, runs: pd.DataFrame, names: list[str], hours: float, n: int, omega_deg_s: Any
+) -> list[Path]:
+    from matplotlib.figure import Figure
+
+    colors = dict(zip(names, ("tab:gray", "tab:blue", "tab:green", "tab:red", "tab:purple", "tab:orange"), strict=False))
+    fig = Figure(figsize=(7.5, 4.2), layout="constrained")
+    ax = fig.subplots()
+    t = np.linspace(0.0, hours, 400)
+    for name in names:
+        sub = runs[runs["guidance"] == name]
+        for (level, tag), ls in zip(LEVELS.items(), ("-", "--"), strict=True):
+            tt = sub[f"t_{tag}_h"].to_numpy(dtype=float)
+            frac = [(tt <= x).sum() / max(len(tt), 1) for x in t]
+            ax.plot(t, frac, ls, color=colors[name], label=f"{name}, T/T0 <= {level:g}")
+    ax.set_xlabel("time [h]")
+    ax.set_ylabel("fraction of tumbles detumbled")
+    ax.set_ylim(0, 1.02)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{n} random tumbles at {omega_deg_s} deg/s")
+    paths = [_save(fig, out / "tumbles_success.png")]
+
+    fig = Figure(figsize=(4.2 * len(names), 4.0), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(names), sharex=True, sharey=True))
+    for ax, name in zip(axes, names, strict=True):
+        sub = runs[runs["guidance"] == name]
+        ok = sub["T_final_ratio"] <= 1e-2
+        ax.add_patch(__import__("matplotlib.patches", fromlist=["Circle"]).Circle((0, 0), 1, fill=False, lw=0.6))
+        for mask, c, lab in ((ok, "tab:green", "T/T0 <= 1e-2"), (~ok, "tab:red", "T/T0 > 1e-2")):
+            ax.scatter(sub["spin_axis_y"][mask], sub["spin_axis_z"][mask], s=14, color=c, label=lab)
+        ax.scatter([0.197], [0.98], marker="x", color="k", label="minor axis")
+        ax.set_aspect("equal")
+        ax.set_xlabel("spin axis y (B)")
+        ax.set_title(name)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel("spin axis z (B)")
+    axes[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle("final spin axes in B (y-z plane; the panel's long axis is z)")
+    paths.append(_save(fig, out / "tumbles_axes.png"))
+    return paths
