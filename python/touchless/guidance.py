@@ -299,7 +299,8 @@ def _safe_transfer(
     feed-forward cancels the electrostatic acceleration, so the path is the same."""
     from .scenarios import scenario
 
-    for X in (plan.X_r_m, *plan.alternatives):
+    best, best_sep = np.asarray(X_prev, dtype=float), -math.inf
+    for X in (plan.X_r_m, *plan.alternatives, X_prev):
         try:
             chk = _core.simulate(
                 scenario(
@@ -321,7 +322,10 @@ def _safe_transfer(
         if sep >= s.keep_out_m:
             plan.transfer_min_separation_m = sep
             return np.asarray(X, dtype=float)
-    return np.asarray(X_prev, dtype=float)
+        if sep > best_sep:
+            best, best_sep = np.asarray(X, dtype=float), sep
+    plan.transfer_min_separation_m = best_sep  # none keeps the keep-out: the closest call is flown
+    return best
 
 
 @dataclass
@@ -346,6 +350,11 @@ class ReplannedResult:
     @property
     def hours(self) -> np.ndarray:
         return self.t / 3600.0
+
+    @property
+    def stats(self) -> dict[str, Any]:
+        """The totals under the names of Result.stats."""
+        return {"switches": self.switches, "min_separation_m": self.min_separation_m, "wall_s": self.wall_s}
 
 
 def replanned_run(
@@ -389,16 +398,20 @@ def replanned_run(
             X_r = _safe_transfer(s, plan, X_prev, r0, v0, q, w, seg_s)
         X_prev = X_r
         out.plans.append(plan)
-        seg = scenario(
-            s,
-            orbit="custom",
-            X_r_m=X_r.tolist(),
-            hours=seg_s / 3600.0,
-            quat0_BN=q.tolist(),
-            omega0_BN_B_rad_s=w.tolist(),
-            r0_H_m=None if r0 is None else r0.tolist(),
-            v0_H_m_s=None if v0 is None else v0.tolist(),
-        )
+        try:
+            seg = scenario(
+                s,
+                orbit="custom",
+                X_r_m=X_r.tolist(),
+                hours=seg_s / 3600.0,
+                quat0_BN=q.tolist(),
+                omega0_BN_B_rad_s=w.tolist(),
+                r0_H_m=None if r0 is None else r0.tolist(),
+                v0_H_m_s=None if v0 is None else v0.tolist(),
+            )
+        except ValueError as e:  # e.g. the servicer ended a segment inside the contact distance
+            out.completed, out.error = False, f"segment {k} at t = {t_done:.0f} s: {e}"
+            break
         try:
             r = _core.simulate(seg)
         except _core.SimulationError as e:
@@ -424,6 +437,8 @@ def replanned_run(
         if progress is not None and progress(t_done, total_s) is False:
             out.completed, out.error = False, f"cancelled at t = {t_done:.0f} s"
             break
+    if not ts:
+        raise ValueError(out.error)
     out.t, out.T = np.concatenate(ts), np.concatenate(Ts)
     out.omega_BN_B, out.r_H, out.dV = np.concatenate(ws), np.concatenate(rs), np.concatenate(dvs)
     out.wall_s = time.perf_counter() - t0

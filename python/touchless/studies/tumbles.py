@@ -29,7 +29,11 @@ if TYPE_CHECKING:
 #: on its optimized orbit; "vp" the momentum-energy law V_p (docs/model.md §9).
 GUIDANCES: dict[str, dict[str, Any]] = {
     "paper": {},
+    "paper-hysteresis": {"switch_hysteresis": 0.05},
     "vp": {"potential_law": "momentum-energy", "law_p": 8.0, "law_energy_cap": 1.5},
+    # The re-planned orbit (touchless.guidance.replanned_run): keys starting with "replan_"
+    # are its settings, the others scenario fields.
+    "replan": {"replan_h": 24.0, "replan_approach_m": 12.75},
 }
 
 #: The energy levels T/T0 whose first crossing is timed, and the times T/T0 is read at [h].
@@ -67,7 +71,9 @@ def tumble_metrics(r: Result) -> dict[str, Any]:
         out[f"t_{tag}_h"] = first_crossing_h(hours, ratio, level)
     out["T_peak_ratio"] = float(ratio.max())
     out["dV_m_s"] = float(r.dV[-1])
-    out["min_separation_m"] = float(np.linalg.norm(np.asarray(r.r_H, dtype=float), axis=1).min())
+    out["min_separation_m"] = float(
+        r.stats.get("min_separation_m", np.linalg.norm(np.asarray(r.r_H, dtype=float), axis=1).min())
+    )
     out["switches"] = int(r.stats.get("switches", 0))
     out["engine_wall_s"] = float(r.stats.get("wall_s", math.nan))
     w = np.asarray(r.omega_BN_B[-1], dtype=float)
@@ -153,6 +159,12 @@ def tumbles(
     settings = RunSettings(hours=hours, workers=workers, client=client, processes=processes, progress=progress)
     frames = []
     for name, overrides in chosen.items():
+        if any(k.startswith("replan_") for k in overrides):
+            df = _replanned(base_s, overrides, out / f"tumbles_{name}.parquet", samples, n, seed, hours, workers)
+            df.insert(0, "guidance", name)
+            df["state"] = np.arange(len(df))
+            frames.append(df)
+            continue
         df = settings.sweep(
             scenario(base_s, **overrides), out=table_path, samples=samples, n=n, seed=seed, metrics=tumble_metrics
         )
@@ -208,6 +220,60 @@ def tumbles(
             }
     paths = _figures(out, runs, list(chosen), hours, n, omega_deg_s)
     return finish(out, "tumbles", summary, paths, table_path)
+
+
+def _replanned(
+    base: Any,
+    overrides: Mapping[str, Any],
+    table: Path,
+    samples: Mapping[str, Any],
+    n: int,
+    seed: int,
+    hours: float,
+    workers: int | None,
+) -> pd.DataFrame:
+    """The re-planned guidance over the same states as the sweeps (its own resumable table)."""
+    import json
+    from concurrent.futures import ThreadPoolExecutor
+
+    import pandas as pd
+
+    from ..guidance import replanned_run
+    from ..sweep.plan import draw_samples, run_key
+
+    opts = {k[len("replan_") :]: v for k, v in overrides.items() if k.startswith("replan_")}
+    fields = {k: v for k, v in overrides.items() if not k.startswith("replan_")}
+    states = draw_samples(samples, n, seed)
+    done: dict[str, dict[str, Any]] = {}
+    if table.exists():
+        done = {str(r["key"]): r for r in pd.read_parquet(table).to_dict("records")}
+
+    def one(st: Mapping[str, Any]) -> dict[str, Any]:
+        s = scenario(base, hours=hours, **fields, **st)
+        key = run_key({**s.to_dict(), "replan": opts})
+        if key in done:
+            return done[key]
+        row: dict[str, Any] = {"key": key, "status": "ok", "error": ""}
+        for i, x in enumerate(st["quat0_BN"]):
+            row[f"quat0_BN_{i}"] = x
+        for c, x in zip("xyz", st["omega0_BN_B_rad_s"], strict=True):
+            row[f"omega0_BN_B_rad_s_{c}"] = x
+        r = replanned_run(s, replan_h=float(opts.get("h", 24.0)), approach_m=opts.get("approach_m"))
+        if not r.completed:
+            row["status"], row["error"] = "failed", r.error
+        row.update(tumble_metrics(r))  # type: ignore[arg-type]
+        row["plans"] = json.dumps([p.X_r_m.tolist() for p in r.plans])
+        return row
+
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # close-geometry warnings: the planner keeps keep_out_m
+        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as ex:
+            rows = list(ex.map(one, states))
+    df = pd.DataFrame(rows)
+    df.to_parquet(table)
+    return df
 
 
 def _figures(
