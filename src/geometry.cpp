@@ -73,6 +73,10 @@ double max_reference_distance_m(const Vector6d& X, double n, double duration_s) 
   return d_max;
 }
 
+double keep_out_distance_m(const Scenario& s) {
+  return s.keep_out_m > 0 ? s.keep_out_m : target_bounding_radius_m(s) + s.servicer_radius_m + kKeepOutMargin_m;
+}
+
 GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
   GeometryCheck g;
   g.target_bound_m = target_bounding_radius_m(s);
@@ -118,17 +122,17 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
                               " m (truth_spheres = " + std::to_string(s.truth_spheres) +
                               ", about the CM) + servicer_radius_m " + to_str(g.servicer_radius_m) + " m = " +
                               to_str(g.contact_m) + " m";
-  if (!(s.keep_out_m > g.contact_m))
-    throw InvalidInput("keep_out_m", to_str(s.keep_out_m) + " m",
-                       "the keep-out distance must exceed the contact distance: target bounding sphere " +
-                           to_str(g.target_bound_m) + " m + servicer_radius_m " + to_str(g.servicer_radius_m) +
-                           " m = " + to_str(g.contact_m) + " m");
   if (s.r0_H_m && !(s.r0_H_m->norm() > g.contact_m))
     throw InvalidInput("r0_H_m", to_str(s.r0_H_m->norm()) + " m",
                        "the initial servicer position is within the contact distance " + to_str(g.contact_m) + " m");
   if (!(g.min_separation_m > g.contact_m))
     throw InvalidInput(g.field + ", servicer_radius_m", to_str(g.min_separation_m) + " m, " + to_str(s.servicer_radius_m) + " m",
                        "the servicer can touch the target for some target orientation: " + numbers);
+  if (s.keep_out_m != 0 && !(s.keep_out_m > g.contact_m))
+    throw InvalidInput("keep_out_m", to_str(s.keep_out_m) + " m",
+                       "the keep-out distance must exceed the contact distance: target bounding sphere " +
+                           to_str(g.target_bound_m) + " m + servicer_radius_m " + to_str(g.servicer_radius_m) +
+                           " m = " + to_str(g.contact_m) + " m (0: the contact distance + 1.28 m)");
   if (g.min_separation_m < kGeometryWarnRatio * g.contact_m)
     g.warnings.push_back("close geometry (" + g.field + "): " + numbers + "; clearance " +
                          to_str(g.min_separation_m - g.contact_m) + " m is under " +

@@ -126,13 +126,11 @@ void validate(const Scenario& s) {
   if (s.timing == ControlTiming::Continuous && s.dwell_s == 0.0)
     fail("dwell_s", s.dwell_s,
          "continuous control needs a minimum dwell > 0: the ideal law slides and switches without bound (docs/model.md §5)");
-  if (s.r0_H_m.has_value() != s.v0_H_m_s.has_value())
-    throw InvalidInput(s.r0_H_m ? "v0_H_m_s" : "r0_H_m", "None", "r0_H_m and v0_H_m_s are given together");
   if (s.r0_H_m) detail::require_finite_vec("r0_H_m", *s.r0_H_m);
   if (s.v0_H_m_s) detail::require_finite_vec("v0_H_m_s", *s.v0_H_m_s);
-  if (s.r0_H_m && s.relative_motion != RelativeMotion::Orbit)
-    throw InvalidInput("r0_H_m", "given", "an initial relative state needs relative_motion = 'orbit'");
-  require_positive("keep_out_m", s.keep_out_m);
+  if ((s.r0_H_m || s.v0_H_m_s) && s.relative_motion != RelativeMotion::Orbit)
+    throw InvalidInput(s.r0_H_m ? "r0_H_m" : "v0_H_m_s", "given", "an initial relative state needs relative_motion = 'orbit'");
+  require_nonnegative("keep_out_m", s.keep_out_m);
   if (s.potential_law != "energy" && s.potential_law != "momentum-energy")
     throw InvalidInput("potential_law", s.potential_law, "must be 'energy' or 'momentum-energy'");
   if (!(s.law_p >= 1 && s.law_p <= 50)) fail("law_p", s.law_p, "must be in [1, 50]");

@@ -156,9 +156,10 @@ TEST_CASE("The new fields are validated, naming the field", "[law][errors]") {
   CHECK(field_of(s) == "keep_out_m");
   s = preset("fig8");
   s.r0_H_m = Eigen::Vector3d(0, 20, 0);
-  CHECK(field_of(s) == "v0_H_m_s");
-  s.v0_H_m_s = Eigen::Vector3d::Zero();
   CHECK(field_of(s).empty());
+  s.relative_motion = RelativeMotion::FixedInertial;
+  CHECK(field_of(s) == "r0_H_m");
+  s.relative_motion = RelativeMotion::Orbit;
   s.r0_H_m = Eigen::Vector3d(0, 5, 0);
   CHECK(field_of(s) == "r0_H_m");
 }

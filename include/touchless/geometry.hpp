@@ -41,6 +41,13 @@ struct GeometryCheck {
 //! max_i (|rho_i| + R_i) [m] of the scenario's truth sphere model, rho_i from the true CM.
 double target_bounding_radius_m(const Scenario& s);
 
+//! Margin of the default keep-out distance over the contact distance [m]: the box-and-panel's
+//! 3-sphere truth has contact at 11.22 m, so its keep-out is 12.5 m.
+inline constexpr double kKeepOutMargin_m = 1.28;
+//! [m] The keep-out distance in use: Scenario::keep_out_m, or for 0 the contact distance
+//! (target bounding sphere + servicer radius) + kKeepOutMargin_m.
+double keep_out_distance_m(const Scenario& s);
+
 //! Minimum of |r_H(t)| [m] over 0 <= t <= duration_s on the LROE reference X (eq 12);
 //! t_min_s receives where. One period suffices when x_off = 0 (no along-track drift).
 double min_reference_separation_m(const Vector6d& X_m, double n_rad_s, double duration_s, double* t_min_s = nullptr);

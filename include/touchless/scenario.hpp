@@ -120,10 +120,10 @@ struct Scenario {
   // --- Initial state and run ---
   Eigen::Vector3d omega0_BN_B_rad_s = Eigen::Vector3d(0.9, 1.7, -0.6) * kDeg;
   Quat quat0_BN = Quat(1, 0, 0, 0);  //!< B = N = H at t = 0
-  //! [m], [m/s] initial servicer position and velocity in H; none: on the reference orbit.
-  //! Given, the LROE feedback flies the transfer to X_r (a re-planned guidance segment).
+  //! [m], [m/s] initial servicer position and velocity in H, each replacing the reference
+  //! orbit's at t = 0 (none: on X_r); the LROE feedback then flies the transfer to X_r.
   std::optional<Eigen::Vector3d> r0_H_m, v0_H_m_s;
-  double keep_out_m = 12.5;  //!< [m] smallest allowed separation, >= the contact distance
+  double keep_out_m = 0.0;  //!< [m] smallest allowed separation, > contact (0: contact + 1.28 m, geometry.hpp)
   double hours = 240.0;
   double output_dt_s = 60.0;
 
@@ -245,12 +245,13 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("omega0_BN_B_rad_s", &S::omega0_BN_B_rad_s, "[rad/s] initial body rate omega_B/N in B (see omega0_deg_s)");
   v("quat0_BN", &S::quat0_BN, "initial Euler parameters beta_BN, scalar first (B = N = H: 1, 0, 0, 0)");
   v("r0_H_m", &S::r0_H_m,
-    "[m] initial servicer position in the Hill frame (from the target CM); None: on the reference orbit X_r.\n"
-    "Given (with v0_H_m_s), the LROE feedback flies the transfer to X_r (docs/model.md §9)");
-  v("v0_H_m_s", &S::v0_H_m_s, "[m/s] initial servicer velocity in the Hill frame, with r0_H_m");
+    "[m] initial servicer position in the Hill frame (from the target CM); None: the reference orbit's at\n"
+    "t = 0. Given, the LROE feedback flies the transfer to X_r (docs/model.md §9)");
+  v("v0_H_m_s", &S::v0_H_m_s, "[m/s] initial servicer velocity in the Hill frame; None: the reference orbit's at t = 0");
   v("keep_out_m", &S::keep_out_m,
     "[m] keep-out distance: the re-planned orbits keep |r| >= it; it must exceed the contact distance\n"
-    "(target bounding sphere + servicer radius); RunStats.min_separation_m records the smallest |r|");
+    "(target bounding sphere + servicer radius); 0 (DEFAULT): the contact distance + 1.28 m (12.5 m for the\n"
+    "box-and-panel's Table 3 truth); RunStats.min_separation_m records the smallest |r|");
   v("hours", &S::hours, "[h] duration (DEFAULT 240)");
   v("output_dt_s", &S::output_dt_s, "[s] output grid spacing");
   // Integrator, docs/model.md §8.

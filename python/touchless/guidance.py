@@ -236,9 +236,9 @@ def plan_orbit(
     a transfer that would come too close."""
     from .studies._common import fibonacci_sphere
 
-    d0 = float(approach_m if approach_m is not None else 1.02 * s.keep_out_m)
-    if not (d0 >= s.keep_out_m and math.isfinite(d0)):
-        raise ValueError(f"approach_m = {d0!r}: must be finite and >= keep_out_m = {s.keep_out_m}")
+    d0 = float(approach_m if approach_m is not None else 1.02 * s.keep_out_distance_m())
+    if not (d0 >= s.keep_out_distance_m() and math.isfinite(d0)):
+        raise ValueError(f"approach_m = {d0!r}: must be finite and >= the keep-out distance {s.keep_out_distance_m()}")
     grid = fibonacci_sphere(directions)
     dists = d0 * np.array([1.0, 1.5, 2.25])
     R = reach_map(s, grid, dists, quat_BN, omega_BN_B)
@@ -319,7 +319,7 @@ def _safe_transfer(
         except (ValueError, _core.SimulationError):
             continue
         sep = float(chk.stats["min_separation_m"])
-        if sep >= s.keep_out_m:
+        if sep >= s.keep_out_distance_m():
             plan.transfer_min_separation_m = sep
             return np.asarray(X, dtype=float)
         if sep > best_sep:

@@ -48,6 +48,11 @@ SPECIAL = {
     "sensing_white_std": 0.05,
     "charging_reuse_rtol": 1e-4,
     "charging_transitions": "resolved",
+    "potential_law": "momentum-energy",
+    "keep_out_m": 14.0,
+    "switch_hysteresis": 0.05,
+    "r0_H_m": [0.0, 20.0, 0.0],
+    "v0_H_m_s": [1e-3, 0.0, 0.0],
 }
 
 

@@ -9,7 +9,7 @@ from typing import Any
 from ._common import EXIT_USAGE, add_progress_flags, err, guarded, progress_of
 
 #: The studies' names (the functions are imported when a study runs).
-STUDY_NAMES = ("cone", "cm-error", "levels", "scaling", "fidelity", "charging")
+STUDY_NAMES = ("cone", "cm-error", "levels", "scaling", "fidelity", "charging", "tumbles")
 
 
 _FULL_SIZE = """\
@@ -30,6 +30,9 @@ studies (defaults take ~1 min each on 2 cores; full sizes in brackets):
             (BEM datasets cached in DIR/cache; ~40 min on 2 cores the first time)
   charging  quiet/disturbed x sunlit/eclipse x beam limits 100-1000 uA: achieved potentials, transition
             times, beam power, and fig8 with the achieved potentials   default --hours 24  [--hours 240]
+  tumbles   n random tumbles (rate direction and attitude uniform, 2 deg/s, seed 19) with each guidance:
+            paper, paper-hysteresis, vp, replan; success at T/T0 <= 1e-2 / 1e-3 with Wilson intervals
+                                                      default --n 20 --hours 240  [--n 200 --hours 240]
 Each writes DIR/<study>.parquet (rerun to resume), DIR/<study>*.png and DIR/<study>_summary.json.
 """
 
@@ -75,7 +78,7 @@ def register(sub: Any) -> None:
 
     p = sub.add_parser(
         "study",
-        help="studies beyond the paper (cone, cm-error, levels, scaling, fidelity, charging) with tables and figures",
+        help="studies beyond the paper (cone, cm-error, levels, scaling, fidelity, charging, tumbles) with tables and figures",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=_FULL_SIZE,
     )

@@ -15,6 +15,9 @@
 - :func:`charging` - fig8 with charging dynamics: quiet vs disturbed plasma, sunlit vs eclipse,
   beam current limits; achieved potentials, transition times, gun power, and the detumble
   with the achieved potentials against the ideal run (docs/charging.md §5).
+- :func:`tumbles` - the tumble Monte Carlo: N seeded random tumbles (rate direction and
+  attitude uniform) with each guidance (the paper's, with hysteresis, the V_p law, the
+  re-planned orbit), success fractions with Wilson intervals (docs/model.md §9).
 - :func:`fidelity` - MSM models against a boundary-element field truth, fitted models, and the
   detumble with a field-fitted truth (needs the ``fields`` extra; docs/fields.md).
 
@@ -41,6 +44,7 @@ from .cone import cone
 from .fidelity import fidelity
 from .levels import levels
 from .scaling import scaling
+from .tumbles import tumbles
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -58,6 +62,7 @@ __all__ = [
     "quat_BN_aligning",
     "scaling",
     "table",
+    "tumbles",
 ]
 
 STUDIES: dict[str, Callable[..., dict[str, Any]]] = {
@@ -67,6 +72,7 @@ STUDIES: dict[str, Callable[..., dict[str, Any]]] = {
     "scaling": scaling,
     "fidelity": fidelity,
     "charging": charging,
+    "tumbles": tumbles,
 }
 
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..scenarios import scenario
 from ..sweep.metrics import first_crossing_h
+from ..sweep.table import atomic_write
 from ._common import RunSettings, _f, _save, finish
 
 if TYPE_CHECKING:
@@ -118,7 +119,7 @@ def tumbles(
     n: int = 20,
     omega_deg_s: float | tuple[float, float] = 2.0,
     seed: int = 19,
-    guidances: Sequence[str] | Mapping[str, Mapping[str, Any]] = ("paper", "vp"),
+    guidances: Sequence[str] | Mapping[str, Mapping[str, Any]] = ("paper", "paper-hysteresis", "vp", "replan"),
     configuration: str = "table3",
     base: str = "fig8",
     workers: int | None = None,
@@ -172,7 +173,7 @@ def tumbles(
         df["state"] = np.arange(len(df))
         frames.append(df)
     runs = pd.concat(frames, ignore_index=True)
-    runs.to_csv(out / "tumbles_runs.csv", index=False)
+    atomic_write(out / "tumbles_runs.csv", lambda tmp: runs.to_csv(tmp, index=False))
 
     summary: dict[str, Any] = {
         "base": base,
@@ -189,7 +190,7 @@ def tumbles(
         ok = sub[sub["status"] == "ok"]
         res: dict[str, Any] = {"runs": int(len(sub)), "failed_runs": int(len(sub) - len(ok))}
         for level, tag in LEVELS.items():
-            for h in (h for h in READ_AT_H if h <= hours + 1e-9):
+            for h in sorted({h for h in READ_AT_H if h <= hours + 1e-9} | {float(hours)}):
                 k = int((sub[f"t_{tag}_h"] <= h).sum())
                 lo, hi = wilson_interval(k, len(sub))
                 res[f"success_{tag}_{h:g}h"] = {"k": k, "fraction": k / len(sub), "wilson95": [lo, hi]}
@@ -272,7 +273,7 @@ def _replanned(
         with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as ex:
             rows = list(ex.map(one, states))
     df = pd.DataFrame(rows)
-    df.to_parquet(table)
+    atomic_write(table, lambda tmp: df.to_parquet(tmp))
     return df
 
 

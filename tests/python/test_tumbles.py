@@ -1,0 +1,119 @@
+"""The tumble Monte Carlo and the guidance tools (touchless.studies.tumbles, touchless.guidance;
+docs/model.md §9): the statistics, the reach map against a direct evaluation, the planner's
+constraint, the re-planned run's frames, and the study end to end at a small size."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import touchless
+from touchless import guidance
+from touchless.studies.tumbles import tumble_metrics, tumbles, wilson_interval
+
+
+def test_wilson_interval_matches_the_formula_and_its_limits():
+    lo, hi = wilson_interval(0, 40)
+    assert lo == 0.0 and 0.08 < hi < 0.09  # the rule of three's neighbour: 3.84 / (40 + 3.84)
+    assert hi == pytest.approx(1.959963984540054**2 / (40 + 1.959963984540054**2))
+    lo, hi = wilson_interval(20, 40)
+    assert lo == pytest.approx(1 - hi)
+    assert lo < 0.5 < hi
+    assert wilson_interval(40, 40)[1] == 1.0
+
+
+def test_dcm_and_quaternion_round_trip_match_the_engine():
+    s = touchless.scenario("fig8", hours=0.5)
+    r = touchless.run(s, progress=False)
+    inertia = np.asarray(s.mass_properties().inertia_cm_B_kg_m2)
+    C = guidance.dcm_BN(r.quat_BN[-1])
+    assert np.allclose(C.T @ inertia @ r.omega_BN_B[-1], r.H_N[-1], rtol=1e-9)
+    q = np.asarray(r.quat_BN[-1]) / np.linalg.norm(r.quat_BN[-1])
+    assert np.allclose(guidance._quat_from_dcm(guidance.dcm_BN(q)), q * np.sign(q[0]), atol=1e-12)
+
+
+def test_reach_map_is_the_mean_greedy_rate_of_the_control_model():
+    s = touchless.scenario("fig8")
+    u = np.array([[0.0, 1.0, 0.0]])
+    R = guidance.reach_map(s, u, [17.5], window_s=60.0, samples=1)
+    # samples = 1: the initial attitude (B = N) only, so the servicer is at 17.5 u in B.
+    it = guidance.control_interaction(s)
+    e = it.evaluate(17.5 * u[0], s.phi_max_V, s.phi_T_V)
+    w = np.asarray(s.omega0_BN_B_rad_s)
+    phi = s.phi_max_V
+    expected = -w @ (phi**2 * np.asarray(e.L_SS) + s.phi_T_V**2 * np.asarray(e.L_TT)) + phi * abs(s.phi_T_V) * abs(
+        w @ np.asarray(e.L_ST)
+    )
+    assert R.shape == (1, 1)
+    assert R[0, 0] == pytest.approx(expected, rel=1e-12)
+    with pytest.raises(ValueError, match="distances_m"):
+        guidance.reach_map(s, u, [-1.0])
+
+
+def test_axis_authority_shows_the_minor_axis_starved():
+    a = guidance.axis_authority(touchless.scenario("fig8"), 17.5, directions=200)
+    # The panel's long axis (minor principal axis) has under 5 % of the others' authority.
+    assert a["max_N_m"][0] < 0.05 * min(a["max_N_m"][1:])
+    assert a["principal_kg_m2"][0] < a["principal_kg_m2"][1] <= a["principal_kg_m2"][2]
+
+
+def test_planned_orbit_keeps_the_approach_distance_and_has_no_drift():
+    s = touchless.scenario("fig8")
+    p = guidance.plan_orbit(s, candidates=400)
+    assert p.X_r_m[2] == 0.0
+    assert p.min_separation_m == pytest.approx(1.02 * s.keep_out_distance_m(), rel=1e-9)
+    assert s.keep_out_distance_m() == pytest.approx(12.5, abs=1e-2)
+    # The engine sees the same separations over one orbit (its own check, finer sampling).
+    with pytest.warns(touchless.GeometryWarning, match="close geometry"):  # 12.75 m: within 25 % of contact
+        r = touchless.run(
+            touchless.scenario(s, orbit="custom", X_r_m=p.X_r_m.tolist(), hours=24, potentials_on=False), progress=False
+        )
+    assert r.stats["min_separation_m"] >= 0.98 * p.min_separation_m
+    with pytest.raises(ValueError, match="approach_m"):
+        guidance.plan_orbit(s, approach_m=5.0)
+
+
+def test_replanned_run_joins_its_segments_continuously():
+    s = touchless.scenario("fig8", hours=4, potentials_on=False)
+    r = guidance.replanned_run(s, replan_h=2)
+    assert r.completed, r.error
+    assert len(r.plans) == 2
+    assert np.all(np.diff(r.t) > 0)
+    assert r.t[-1] == pytest.approx(4 * 3600)
+    # Torque-free: T is conserved across the segment boundary (the frames are carried over).
+    assert np.ptp(r.T) < 1e-9 * r.T[0]
+    assert r.dV[-1] >= r.dV[len(r.dV) // 2] >= 0
+
+
+def test_tumbles_study_end_to_end(tmp_path):
+    summary = tumbles(tmp_path, n=3, hours=6, guidances=("paper", "paper-hysteresis", "vp"), workers=2, progress=False)
+    assert (tmp_path / "tumbles_success.png").stat().st_size > 0
+    assert (tmp_path / "tumbles_axes.png").stat().st_size > 0
+    saved = json.loads((tmp_path / "tumbles_summary.json").read_text())
+    assert saved["n"] == 3 and saved["seed"] == 19
+    for name in ("paper", "paper-hysteresis", "vp"):
+        res = summary["results"][name]
+        assert res["runs"] == 3 and res["failed_runs"] == 0
+        assert 0 <= res["success_1e-2_6h"]["wilson95"][0] <= res["success_1e-2_6h"]["wilson95"][1] <= 1
+    # The same states for every guidance (one seed): the sampled tumbles agree row by row.
+    import pandas as pd
+
+    runs = pd.read_csv(tmp_path / "tumbles_runs.csv")
+    a = runs[runs.guidance == "paper"]["omega0_BN_B_rad_s_x"].to_numpy()
+    b = runs[runs.guidance == "vp"]["omega0_BN_B_rad_s_x"].to_numpy()
+    assert np.array_equal(a, b)
+    assert np.allclose(np.degrees(np.linalg.norm(runs[[f"omega0_BN_B_rad_s_{c}" for c in "xyz"]], axis=1)), 2.0)
+    with pytest.raises(ValueError, match="guidances"):
+        tumbles(tmp_path, n=1, hours=1, guidances=("nope",))
+
+
+def test_tumble_metrics_read_the_result():
+    r = touchless.run(touchless.scenario("fig8", hours=30), progress=False)
+    m = tumble_metrics(r)
+    assert m["T_24h"] == pytest.approx(float(np.interp(24.0, r.hours, r.T / r.T[0])))
+    assert math.isnan(m["T_120h"])
+    assert m["min_separation_m"] == pytest.approx(17.5, rel=1e-6)
+    assert np.linalg.norm([m["spin_axis_x"], m["spin_axis_y"], m["spin_axis_z"]]) == pytest.approx(1.0)
