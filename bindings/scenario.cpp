@@ -114,7 +114,7 @@ void bind_scenario(py::module_& m) {
   cls.def("initial_momentum_N", &initial_momentum_N, "[N m s] initial inertial angular momentum H_N (docs/model.md §3)");
   cls.def("mass_properties", &target_mass_properties, "Mass properties of the target, eq (5) or (6).");
   cls.def("keep_out_distance_m", &keep_out_distance_m,
-          "[m] the keep-out distance in use: keep_out_m, or for 0 the contact distance + 1.28 m (docs/model.md §9)");
+          "[m] the keep-out distance in use: keep_out_m, or for 0 the contact distance + 1.28 m (docs/model.md §10)");
 
   m.def("preset_names", &preset_names, "Names of the paper presets (docs/model.md §7).");
   m.def("preset", &preset, py::arg("name"),

@@ -1,4 +1,4 @@
-// The potential-law seam (potential_law.hpp, docs/model.md §9): the laws' switching vectors
+// The potential-law seam (potential_law.hpp, docs/model.md §10): the laws' switching vectors
 // against finite differences of their Lyapunov functions, the guards of V_p, the hysteresis
 // in the event loop, and the new scenario fields' validation.
 #include <catch2/catch.hpp>
@@ -12,7 +12,7 @@
 using namespace touchless;
 
 namespace {
-//! V_p = |H|^(2(1-p)) (2T)^p of docs/model.md §9.2.
+//! V_p = |H|^(2(1-p)) (2T)^p of docs/model.md §10.2.
 double V_p(const Eigen::Matrix3d& I, const Eigen::Vector3d& w, double p) {
   const Eigen::Vector3d H = I * w;
   return std::pow(H.squaredNorm(), 1.0 - p) * std::pow(w.dot(H), p);
@@ -123,7 +123,7 @@ TEST_CASE("An initial relative state starts the servicer there; the LROE feedbac
   CHECK((r.r_H_m.row(0).transpose() - *s.r0_H_m).norm() == 0.0);
   // The feedback moves the along-track offset y_off from 25 m toward 17.5 m. It does so with
   // an in-plane oscillation of a few metres (the A elements are excited; measured: |r| dips
-  // to 5.6 m at 48 h): the paper's feedback is no safe transfer law (docs/model.md §9.4).
+  // to 5.6 m at 48 h): the paper's feedback is no safe transfer law (docs/model.md §10.4).
   const double y_off_end = r.X_m(r.size() - 1, 3);
   CHECK(std::abs(y_off_end - 17.5) < 1.5);
   CHECK(r.dV_m_s[r.size() - 1] > 0);

@@ -1,5 +1,5 @@
 #pragma once
-// The potential-law seam (docs/model.md §9): how the sign of the servicer potential is
+// The potential-law seam (docs/model.md §10): how the sign of the servicer potential is
 // chosen, next to the interaction seam (interaction.hpp) and in the same style.
 //
 // The torque on the target is L = phi_S^2 L_SS + phi_S phi_T L_ST + phi_T^2 L_TT
@@ -38,7 +38,7 @@ struct EnergyLaw {
 };
 
 //! V_p = |H|^(2(1-p)) (2T)^p = |H|^2 / I_d^p with I_d = |H|^2 / (2T) the dynamic moment of
-//! inertia (docs/model.md §9.2). dV_p/dt = (2 V_p / |H|^2) w_p . L with
+//! inertia (docs/model.md §10.2). dV_p/dt = (2 V_p / |H|^2) w_p . L with
 //!
 //!   w_p = (1 - p) I omega + p I_d omega.
 //!

@@ -95,7 +95,7 @@ struct Scenario {
   ControlTiming timing = ControlTiming::Continuous;
   double control_period_s = 5.0;  //!< [s] sampled mode
   double dwell_s = 1.0;           //!< [s] minimum dwell after a switch (continuous mode)
-  // --- Issue 19: the potential law (potential_law.hpp, docs/model.md §9) ---
+  // --- Issue 19: the potential law (potential_law.hpp, docs/model.md §10) ---
   //! "energy" (DEFAULT, the paper's eqs 9-11) or "momentum-energy" (V_p, potential_law.hpp).
   std::string potential_law = "energy";
   double law_p = 8.0;             //!< exponent p of V_p = |H|^2 / I_d^p ("momentum-energy")
@@ -218,16 +218,16 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("timing", &S::timing, "'continuous': switch at the roots of omega^T L_ST; 'sampled': zero-order hold");
   v("control_period_s", &S::control_period_s, "[s] control period of the sampled mode");
   v("dwell_s", &S::dwell_s, "[s] minimum dwell after a switch (continuous mode, docs/model.md §5)");
-  // The potential law, docs/model.md §9 (issue 19).
+  // The potential law, docs/model.md §10 (issue 19).
   v("potential_law", &S::potential_law,
     "'energy' (DEFAULT): the paper's V = T, eqs (9)-(11); 'momentum-energy': V_p = |H|^2 / I_d^p, which\n"
-    "moves a minor-axis spin toward the major axis (docs/model.md §9)");
+    "moves a minor-axis spin toward the major axis (docs/model.md §10)");
   v("law_p", &S::law_p, "exponent p of V_p ('momentum-energy'), in [1, 50]; p = 1 is the energy law");
   v("law_energy_cap", &S::law_energy_cap,
     "T / T0 above which V_p returns to p = 1 ('momentum-energy'), in [1, 100]; 0: no cap");
   v("switch_hysteresis", &S::switch_hysteresis,
     "switch only when the held sign is wrong by this fraction of |phi_T| |w| |L_ST|, in [0, 0.5]\n"
-    "(0: at s = 0, the paper; docs/model.md §9)");
+    "(0: at s = 0, the paper; docs/model.md §10)");
   // Relative orbit, docs/model.md §4, §6.
   v("relative_motion", &S::relative_motion,
     "'orbit': CW dynamics with LROE control (eqs 12-17); 'fixed-inertial': deep-space fixed offset");
@@ -246,7 +246,7 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("quat0_BN", &S::quat0_BN, "initial Euler parameters beta_BN, scalar first (B = N = H: 1, 0, 0, 0)");
   v("r0_H_m", &S::r0_H_m,
     "[m] initial servicer position in the Hill frame (from the target CM); None: the reference orbit's at\n"
-    "t = 0. Given, the LROE feedback flies the transfer to X_r (docs/model.md §9)");
+    "t = 0. Given, the LROE feedback flies the transfer to X_r (docs/model.md §10)");
   v("v0_H_m_s", &S::v0_H_m_s, "[m/s] initial servicer velocity in the Hill frame; None: the reference orbit's at t = 0");
   v("keep_out_m", &S::keep_out_m,
     "[m] keep-out distance: the re-planned orbits keep |r| >= it; it must exceed the contact distance\n"

@@ -1,4 +1,4 @@
-"""Guidance beyond the paper (docs/model.md §9): the reach map, the torque authority about
+"""Guidance beyond the paper (docs/model.md §10): the reach map, the torque authority about
 the principal axes, a relative-orbit planner on the current spin state, and the re-planned
 run that flies it.
 
@@ -137,7 +137,7 @@ def reach_map(
     directions_N, unit vectors in N, d in distances_m [m]) while the target turns torque-free
     from (quat_BN, omega_BN_B) (default: the scenario's initial state) over window_s, sampled
     ``samples`` times. At each instant the rate is -omega . (phi_max^2 L_SS + phi_T^2 L_TT)
-    + phi_max |phi_T| |omega . L_ST| with the control model (docs/model.md §9.1)."""
+    + phi_max |phi_T| |omega . L_ST| with the control model (docs/model.md §10.1)."""
     dirs = np.atleast_2d(np.asarray(directions_N, dtype=float))
     if dirs.shape[1] != 3 or not np.all(np.isfinite(dirs)):
         raise ValueError(f"directions_N: expected finite (k, 3) unit vectors, got shape {dirs.shape}")

@@ -120,8 +120,8 @@ def _toml_value(v):
 
 
 #: Fields whose test value excludes another's: the cylinder excludes offset_mass = x-edge, the
-#: Sun direction the fixed sunlit areas.
-_OWN_FILE = ("target", "charging_sun_N")
+#: Sun direction the fixed sunlit areas, the initial relative state the fixed-inertial motion.
+_OWN_FILE = ("target", "charging_sun_N", "r0_H_m", "v0_H_m_s")
 
 
 def test_every_scenario_field_is_reachable_from_toml_and_sweeps(tmp_path):

@@ -1,5 +1,5 @@
 """The tumble Monte Carlo and the guidance tools (touchless.studies.tumbles, touchless.guidance;
-docs/model.md §9): the statistics, the reach map against a direct evaluation, the planner's
+docs/model.md §10): the statistics, the reach map against a direct evaluation, the planner's
 constraint, the re-planned run's frames, and the study end to end at a small size."""
 
 from __future__ import annotations

@@ -17,7 +17,7 @@
   with the achieved potentials against the ideal run (docs/charging.md §5).
 - :func:`tumbles` - the tumble Monte Carlo: N seeded random tumbles (rate direction and
   attitude uniform) with each guidance (the paper's, with hysteresis, the V_p law, the
-  re-planned orbit), success fractions with Wilson intervals (docs/model.md §9).
+  re-planned orbit), success fractions with Wilson intervals (docs/model.md §10).
 - :func:`fidelity` - MSM models against a boundary-element field truth, fitted models, and the
   detumble with a field-fitted truth (needs the ``fields`` extra; docs/fields.md).
 

@@ -2,7 +2,7 @@
 
 N seeded random tumble states (|omega0| fixed or uniform in a range, its direction uniform
 on the sphere in B, the initial attitude a uniform random unit quaternion), each run with
-every guidance on the same states. docs/model.md §9 explains the guidances and the stall
+every guidance on the same states. docs/model.md §10 explains the guidances and the stall
 they are judged on.
 """
 
@@ -27,7 +27,7 @@ if TYPE_CHECKING:
     from ..result import Result
 
 #: The guidances compared: name -> scenario overrides. "paper" is the paper's law (eqs 9-11)
-#: on its optimized orbit; "vp" the momentum-energy law V_p (docs/model.md §9).
+#: on its optimized orbit; "vp" the momentum-energy law V_p (docs/model.md §10).
 GUIDANCES: dict[str, dict[str, Any]] = {
     "paper": {},
     "paper-hysteresis": {"switch_hysteresis": 0.05},
