@@ -122,6 +122,9 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
                               " m (truth_spheres = " + std::to_string(s.truth_spheres) +
                               ", about the CM) + servicer_radius_m " + to_str(g.servicer_radius_m) + " m = " +
                               to_str(g.contact_m) + " m";
+  if (s.hold_N_m && !(s.hold_N_m->norm() >= keep_out_distance_m(s)))
+    throw InvalidInput("hold_N_m", to_str(s.hold_N_m->norm()) + " m",
+                       "the hold point is inside the keep-out distance " + to_str(keep_out_distance_m(s)) + " m");
   if (s.r0_H_m && !(s.r0_H_m->norm() > g.contact_m))
     throw InvalidInput("r0_H_m", to_str(s.r0_H_m->norm()) + " m",
                        "the initial servicer position is within the contact distance " + to_str(g.contact_m) + " m");

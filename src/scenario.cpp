@@ -131,6 +131,14 @@ void validate(const Scenario& s) {
   if ((s.r0_H_m || s.v0_H_m_s) && s.relative_motion != RelativeMotion::Orbit)
     throw InvalidInput(s.r0_H_m ? "r0_H_m" : "v0_H_m_s", "given", "an initial relative state needs relative_motion = 'orbit'");
   require_nonnegative("keep_out_m", s.keep_out_m);
+  if (s.hold_N_m) {
+    detail::require_finite_vec("hold_N_m", *s.hold_N_m);
+    if (s.relative_motion != RelativeMotion::Orbit)
+      throw InvalidInput("hold_N_m", "given", "a hold point needs relative_motion = 'orbit'");
+  }
+  if (!(s.hold_slew_h > 0 && s.hold_slew_h <= 1000)) fail("hold_slew_h", s.hold_slew_h, "must be in (0, 1000] h");
+  if (!(s.hold_bandwidth_n >= 1 && s.hold_bandwidth_n <= 1000))
+    fail("hold_bandwidth_n", s.hold_bandwidth_n, "must be in [1, 1000]");
   if (s.potential_law != "energy" && s.potential_law != "momentum-energy")
     throw InvalidInput("potential_law", s.potential_law, "must be 'energy' or 'momentum-energy'");
   if (!(s.law_p >= 1 && s.law_p <= 50)) fail("law_p", s.law_p, "must be in [1, 50]");

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "test_util.hpp"
+#include "touchless/control.hpp"
 #include "touchless/potential_law.hpp"
 #include "touchless/simulator.hpp"
 
@@ -162,4 +163,40 @@ TEST_CASE("The new fields are validated, naming the field", "[law][errors]") {
   s.relative_motion = RelativeMotion::Orbit;
   s.r0_H_m = Eigen::Vector3d(0, 5, 0);
   CHECK(field_of(s) == "r0_H_m");
+}
+
+TEST_CASE("Hold: an inertially fixed point costs the tidal acceleration, n^2 z on the orbit normal", "[law][simulator]") {
+  // Held at (0, 0, 15) m in N from a start there at rest: the CW cross-track acceleration is
+  // -n^2 z, so the thrust is n^2 z and the Delta-V over 24 h is n^2 z t (potentials off).
+  Scenario s = preset("fig8-lf");
+  s.hours = 24;
+  s.potentials_on = false;
+  s.r0_H_m = Eigen::Vector3d(0, 0, 15);
+  s.v0_H_m_s = Eigen::Vector3d::Zero();
+  s.hold_N_m = Eigen::Vector3d(0, 0, 15);
+  const Result r = simulate(s);
+  const double n = s.mean_motion_rad_s;
+  CHECK(r.dV_m_s[r.size() - 1] == Approx(n * n * 15 * 24 * 3600).epsilon(1e-4));
+  for (Eigen::Index k = 0; k < r.size(); ++k) CHECK((r.r_H_m.row(k).transpose() - Eigen::Vector3d(0, 0, 15)).norm() < 1e-4);
+  CHECK(r.stats.min_separation_m == Approx(15).epsilon(1e-5));
+}
+
+TEST_CASE("Hold: the slew follows the sphere to the point and stays there, fixed in N", "[law][simulator]") {
+  Scenario s = preset("fig8-lf");  // starts at (0, 17.5, 0) on the lead-follower orbit
+  s.hours = 24;
+  s.potentials_on = false;
+  s.hold_N_m = Eigen::Vector3d(12.75, 0, 0);
+  s.hold_slew_h = 3;
+  const Result r = simulate(s);
+  const double n = s.mean_motion_rad_s;
+  // After the slew (and the feedback's settling, bandwidth 20 n), r_N = [NH] r_H is the point.
+  for (Eigen::Index k = 0; k < r.size(); ++k) {
+    if (r.t_s[k] < 6 * 3600) continue;
+    const Eigen::Vector3d r_N = dcm_NH(n, r.t_s[k]) * r.r_H_m.row(k).transpose();
+    CHECK((r_N - *s.hold_N_m).norm() < 0.05);
+  }
+  // The distance moves linearly between 17.5 and 12.75 m: the keep-out is never crossed.
+  CHECK(r.stats.min_separation_m > 12.7);
+  s.hold_N_m = Eigen::Vector3d(12, 0, 0);  // inside the 12.5 m keep-out
+  CHECK_THROWS_AS(validate(s), InvalidInput);
 }

@@ -9,6 +9,7 @@
 // small electrostatic coupling (jac_explicit_approx); Newton converges regardless.
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -191,6 +192,40 @@ class DetumbleModel {
                                                                              : std::numeric_limits<double>::infinity()})
                : ScenarioLaw();
     principal_ = principal_moments(I_);
+    if (s.hold_N_m && s.relative_motion == RelativeMotion::Orbit) {
+      hold_ = true;
+      Eigen::Vector3d r, v;
+      lroe_to_rv(X_r_, n_, 0.0, r, v);
+      hold_p0_N_ = s.r0_H_m ? *s.r0_H_m : r;  // H = N at t = 0
+      hold_p1_N_ = *s.hold_N_m;
+      hold_T_s_ = s.hold_slew_h * 3600.0;
+      const double wc = s.hold_bandwidth_n * n_;
+      hold_kp_ = wc * wc, hold_kd_ = 2.0 * wc;
+    }
+  }
+
+  //! The hold reference in H at t (Scenario::hold_N_m): the point p_N(t) slewing from the
+  //! start to the hold point (smoothstep in time; direction along the great circle, distance
+  //! linear), seen from the rotating Hill frame. Velocity and acceleration by central
+  //! differences over 10 s (the path varies over hours: relative error ~1e-6; the feedback
+  //! absorbs it).
+  void hold_reference(double t, Eigen::Vector3d& r, Eigen::Vector3d& v, Eigen::Vector3d& a) const {
+    const auto at = [&](double tt) -> Eigen::Vector3d {
+      double x = std::clamp(tt / hold_T_s_, 0.0, 1.0);
+      x = x * x * (3 - 2 * x);
+      const double r0 = hold_p0_N_.norm(), r1 = hold_p1_N_.norm();
+      const Eigen::Vector3d u0 = hold_p0_N_ / r0, u1 = hold_p1_N_ / r1;
+      const double ang = std::atan2(u0.cross(u1).norm(), u0.dot(u1));
+      Eigen::Vector3d u = u1;
+      if (ang > 1e-9) u = (std::sin((1 - x) * ang) * u0 + std::sin(x * ang) * u1) / std::sin(ang);
+      const Eigen::Vector3d p_N = ((1 - x) * r0 + x * r1) * u;
+      return dcm_NH(cos_sin(n_ * tt)).transpose() * p_N;
+    };
+    constexpr double h = 10.0;
+    const Eigen::Vector3d rm = at(t - h), rp = at(t + h);
+    r = at(t);
+    v = (rp - rm) / (2 * h);
+    a = (rp - 2 * r + rm) / (h * h);
   }
 
   //! Fixes the law's reference energy T0 from the initial state (the event loop calls it at t = 0).
@@ -363,7 +398,13 @@ class DetumbleModel {
     }
     const Eigen::Vector3d r = y.segment<3>(Idx::r), v = y.segment<3>(Idx::v);
     Eigen::Vector3d u_fb = Eigen::Vector3d::Zero();
-    if (s_.orbit_control) u_fb = lroe_feedback(rv_to_lroe(r, v, n_, nt.c, nt.s, t), X_r_, n_, nt.c, nt.s, t, K_);
+    if (hold_ && s_.orbit_control) {
+      Eigen::Vector3d rr, vr, ar;
+      hold_reference(t, rr, vr, ar);
+      u_fb = ar - cw_acceleration(n_, rr, vr) - hold_kp_ * (r - rr) - hold_kd_ * (v - vr);
+    } else if (s_.orbit_control) {
+      u_fb = lroe_feedback(rv_to_lroe(r, v, n_, nt.c, nt.s, t), X_r_, n_, nt.c, nt.s, t, K_);
+    }
     const Eigen::Vector3d u = u_fb - a_ff_H;  // eq (16) with the feed-forward
     f.segment<3>(Idx::r) = v;
     // (a_es - a_ff) first: with control model = truth the two cancel exactly.
@@ -378,6 +419,13 @@ class DetumbleModel {
   void reference_motion(double t, Vector6d& x, Vector6d& xdot) const {
     x.setZero(), xdot.setZero();
     if (s_.relative_motion != RelativeMotion::Orbit || !s_.orbit_control) return;
+    if (hold_) {
+      Eigen::Vector3d rr, vr, ar;
+      hold_reference(t, rr, vr, ar);
+      x << rr, vr;
+      xdot << vr, ar;
+      return;
+    }
     Eigen::Vector3d r, v;
     const CosSin nt = trig(t);
     lroe_to_rv(X_r_, n_, nt.c, nt.s, t, r, v);
@@ -395,7 +443,10 @@ class DetumbleModel {
     Ar(2, 2) = -n_ * n_;
     Av(0, 1) = 2 * n_;
     Av(1, 0) = -2 * n_;
-    if (s_.orbit_control) {
+    if (hold_ && s_.orbit_control) {
+      Ar -= hold_kp_ * Eigen::Matrix3d::Identity();
+      Av -= hold_kd_ * Eigen::Matrix3d::Identity();
+    } else if (s_.orbit_control) {
       const CosSin nt = trig(t);
       const Matrix63d B = lroe_B(n_, nt.c, nt.s, t);
       const Matrix36d PK = lroe_pinv(n_, nt.c, nt.s, t) * K_.asDiagonal();
@@ -443,6 +494,9 @@ class DetumbleModel {
   double mass_factor_;
   Eigen::Vector3d cm_error_B_;
   bool feedforward_is_truth_ = false;
+  bool hold_ = false;  // Scenario::hold_N_m
+  Eigen::Vector3d hold_p0_N_ = Eigen::Vector3d::Zero(), hold_p1_N_ = Eigen::Vector3d::Zero();
+  double hold_T_s_ = 1.0, hold_kp_ = 0, hold_kd_ = 0;
   ScenarioLaw law_;
   Eigen::Vector3d principal_ = Eigen::Vector3d::Zero();
   double T0_J_ = 0;

@@ -123,6 +123,12 @@ struct Scenario {
   //! [m], [m/s] initial servicer position and velocity in H, each replacing the reference
   //! orbit's at t = 0 (none: on X_r); the LROE feedback then flies the transfer to X_r.
   std::optional<Eigen::Vector3d> r0_H_m, v0_H_m_s;
+  //! [m] Hold point in N (from the target CM): the servicer is flown to it (a slew of
+  //! hold_slew_h along the sphere, from where it starts) and held there by thrust, tracking
+  //! the inertially fixed point in the rotating Hill frame; none: the reference orbit X_r.
+  std::optional<Eigen::Vector3d> hold_N_m;
+  double hold_slew_h = 6.0;       //!< [h] duration of the slew to the hold point
+  double hold_bandwidth_n = 20.0; //!< closed-loop natural frequency of the hold feedback [multiples of n]
   double keep_out_m = 0.0;  //!< [m] smallest allowed separation, > contact (0: contact + 1.28 m, geometry.hpp)
   double hours = 240.0;
   double output_dt_s = 60.0;
@@ -248,6 +254,13 @@ void visit_members(FieldTag<Scenario>, V&& v) {
     "[m] initial servicer position in the Hill frame (from the target CM); None: the reference orbit's at\n"
     "t = 0. Given, the LROE feedback flies the transfer to X_r (docs/model.md §10)");
   v("v0_H_m_s", &S::v0_H_m_s, "[m/s] initial servicer velocity in the Hill frame; None: the reference orbit's at t = 0");
+  v("hold_N_m", &S::hold_N_m,
+    "[m] hold point in N (from the target CM): the servicer slews to it over hold_slew_h (direction along\n"
+    "the great circle, distance linear) and is held there by thrust (PD feedback with the reference\n"
+    "acceleration fed forward, Delta-V counted); None: the reference orbit X_r (docs/model.md §10.5)");
+  v("hold_slew_h", &S::hold_slew_h, "[h] duration of the slew to hold_N_m, in (0, 1000]");
+  v("hold_bandwidth_n", &S::hold_bandwidth_n,
+    "natural frequency of the hold feedback in multiples of the mean motion n (critically damped), in [1, 1000]");
   v("keep_out_m", &S::keep_out_m,
     "[m] keep-out distance: the re-planned orbits keep |r| >= it; it must exceed the contact distance\n"
     "(target bounding sphere + servicer radius); 0 (DEFAULT): the contact distance + 1.28 m (12.5 m for the\n"

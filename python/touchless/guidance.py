@@ -22,7 +22,7 @@ can do with what it believes, not what the truth would do.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -37,6 +37,7 @@ __all__ = [
     "axis_authority",
     "control_interaction",
     "dcm_BN",
+    "dynamic_inertia_ratio",
     "plan_orbit",
     "reach_map",
     "replanned_run",
@@ -211,6 +212,46 @@ class Plan:
     candidates: int
     alternatives: list[np.ndarray] = field(default_factory=list)
     transfer_min_separation_m: float = math.nan  #: [m] on the checked transfer (replanned_run)
+    dv_m_s: float = 0.0  #: [m/s] the impulse onto the orbit (plan_impulse)
+    v_new_H_m_s: np.ndarray | None = None  #: [m/s] the velocity after the impulse (plan_impulse)
+
+
+class _OrbitObjective:
+    """Mean reach over one orbit of a batch of LROE sets, from a reach map on a Fibonacci grid
+    of directions in N at distances d0 * (1, 1.5, 2.25, 3.375): linear in log distance between
+    them (nearest direction), below d0 the d0 value, beyond the last falling as 1/d^4."""
+
+    FACTORS = (1.0, 1.5, 2.25, 3.375)
+
+    def __init__(self, s: Scenario, quat_BN: Any, omega_BN_B: Any, d0: float, directions: int, samples: int,
+                 window_s: float = 1800.0, map_samples: int = 60) -> None:
+        from .studies._common import fibonacci_sphere
+
+        self.grid = fibonacci_sphere(directions)
+        self.d0 = d0
+        self.R = reach_map(s, self.grid, d0 * np.asarray(self.FACTORS), quat_BN, omega_BN_B, window_s=window_s,
+                           samples=map_samples)
+        n = float(s.mean_motion_rad_s)
+        t = np.arange(samples) * (2 * math.pi / n) / samples
+        self.M = _cw_matrices(n, t)
+        self.NH = np.stack([_dcm_NH(n * ti) for ti in t])
+
+    def __call__(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(mean reach [W], min |r| [m], max |r| [m]) of each row of X (c, 6)."""
+        r = np.einsum("kij,cj->cki", self.M, X)  # (c, k, 3) in H
+        d = np.linalg.norm(r, axis=2)
+        u_N = np.einsum("kij,ckj->cki", self.NH, r) / np.maximum(d, 1e-300)[:, :, None]
+        j = np.argmax(u_N @ self.grid.T, axis=2)  # nearest grid direction, (c, k)
+        last = len(self.FACTORS) - 1
+        x = np.log(np.maximum(d, self.d0) / self.d0) / math.log(1.5)
+        lo = np.floor(np.minimum(x, last - 1e-9)).astype(int)
+        f = np.minimum(x - lo, 1.0)
+        val = (1 - f) * self.R[lo, j] + f * self.R[lo + 1, j]
+        far = x > last
+        if far.any():
+            d_last = self.d0 * self.FACTORS[-1]
+            val = np.where(far, self.R[last, j] * (d_last / np.maximum(d, d_last)) ** 4, val)
+        return val.mean(axis=1), d.min(axis=1), d.max(axis=1)
 
 
 def plan_orbit(
@@ -226,48 +267,30 @@ def plan_orbit(
     alternatives: int = 6,
 ) -> Plan:
     """The drift-free natural CW orbit (x_off = 0) whose mean reach over one orbit is largest,
-    scaled so that its smallest sampled |r| is approach_m (default: 1.02 keep_out_m): random
-    LROE directions, then a shrinking local search around the best. The reach map is taken
-    at 1, 1.5 and 2.25 times approach_m on ``directions`` Fibonacci directions in N and
-    interpolated linearly in log distance (nearest direction); the H frame of the plan is
-    N at t = 0 (a segment of :func:`replanned_run`).
+    scaled so that its smallest sampled |r| is approach_m (default: 1.02 times the keep-out
+    distance): random LROE directions, then a shrinking local search around the best. The
+    reach map (:class:`_OrbitObjective`) is on ``directions`` Fibonacci directions in N; the
+    H frame of the plan is N at t = 0 (a segment of :func:`replanned_run`).
 
     alternatives: how many of the best random candidates are kept in Plan.alternatives, for
     a transfer that would come too close."""
-    from .studies._common import fibonacci_sphere
-
     d0 = float(approach_m if approach_m is not None else 1.02 * s.keep_out_distance_m())
     if not (d0 >= s.keep_out_distance_m() and math.isfinite(d0)):
         raise ValueError(f"approach_m = {d0!r}: must be finite and >= the keep-out distance {s.keep_out_distance_m()}")
-    grid = fibonacci_sphere(directions)
-    dists = d0 * np.array([1.0, 1.5, 2.25])
-    R = reach_map(s, grid, dists, quat_BN, omega_BN_B)
-    n = float(s.mean_motion_rad_s)
-    t = np.arange(samples) * (2 * math.pi / n) / samples
-    M = _cw_matrices(n, t)
-    NH = np.stack([_dcm_NH(n * ti) for ti in t])
+    obj = _OrbitObjective(s, quat_BN, omega_BN_B, d0, directions, samples)
     rng = np.random.default_rng(seed)
     free = [0, 1, 3, 4, 5]  # x_off = 0: no along-track drift
 
     def objective(U: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         X = np.zeros((U.shape[0], 6))
         X[:, free] = U
-        r = np.einsum("kij,cj->cki", M, X)  # (c, k, 3) in H
-        d = np.linalg.norm(r, axis=2)
-        scale = d0 / d.min(axis=1)
-        X *= scale[:, None]
-        r *= scale[:, None, None]
-        d *= scale[:, None]
-        u_N = np.einsum("kij,ckj->cki", NH, r) / d[:, :, None]
-        j = np.argmax(u_N @ grid.T, axis=2)  # nearest grid direction, (c, k)
-        x = np.clip(np.log(d / d0) / math.log(1.5), 0.0, 2.0)
-        lo = np.floor(np.minimum(x, 1.999)).astype(int)
-        f = x - lo
-        val = (1 - f) * R[lo, j] + f * R[lo + 1, j]
-        return val.mean(axis=1), X, d
+        _, dmin, _ = obj(X)
+        X *= (d0 / dmin)[:, None]
+        J, dmin, dmax = obj(X)
+        return J, X, np.column_stack([dmin, dmax])
 
     U = rng.normal(size=(candidates, 5))
-    J, X, d = objective(U)
+    J, X, _ = objective(U)
     best = int(np.argmax(J))
     u, Jb = U[best].copy(), float(J[best])
     step = 0.3
@@ -283,24 +306,81 @@ def plan_orbit(
     # Alternatives for a transfer that is not safe: the best distinct random candidates.
     order = np.argsort(-J)
     alts = [X[i] for i in order[: 4 * alternatives] if J[i] > 0][::4][:alternatives]
-    return Plan(X1[0], float(J1[0]), float(d1.min()), float(d1.max()), candidates + 40 * 64, alts)
+    return Plan(X1[0], float(J1[0]), float(d1[0, 0]), float(d1[0, 1]), candidates + 40 * 64, alts)
+
+
+def plan_impulse(
+    s: Scenario,
+    quat_BN: Any,
+    omega_BN_B: Any,
+    r_H_m: Any,
+    v_H_m_s: Any,
+    *,
+    directions: int = 120,
+    candidates: int = 3000,
+    seed: int = 0,
+    samples: int = 144,
+    margin: float = 1.01,
+) -> Plan:
+    """The natural, drift-free CW orbit through the servicer's position r_H_m now that has the
+    largest mean reach and keeps |r| >= margin x the keep-out distance over its whole orbit
+    (sampled ``samples`` times): reached by one impulse, Plan.dv_m_s = |v_new - v_H_m_s|. Every
+    orbit flown is then passively safe: without further impulses it never enters the keep-out.
+    The candidates are the velocities (v_x, -2 n x, v_z) (v_y fixed by x_off = 0) and the
+    current orbit's with its drift removed; the current one is kept unless a candidate is better."""
+    n = float(s.mean_motion_rad_s)
+    r = np.asarray(r_H_m, dtype=float)
+    v = np.asarray(v_H_m_s, dtype=float)
+    keep = margin * s.keep_out_distance_m()
+    if not (np.linalg.norm(r) >= s.keep_out_distance_m()):
+        raise ValueError(f"r_H_m = {r.tolist()}: inside the keep-out distance {s.keep_out_distance_m()} m")
+    obj = _OrbitObjective(s, quat_BN, omega_BN_B, s.keep_out_distance_m(), directions, samples, map_samples=45)
+    rng = np.random.default_rng(seed)
+    scale = n * max(float(np.linalg.norm(r)), keep) * 2.0
+    V = np.column_stack([rng.uniform(-scale, scale, candidates), np.full(candidates, -2 * n * r[0]),
+                         rng.uniform(-scale, scale, candidates)])
+    V = np.vstack([[v[0], -2 * n * r[0], v[2]], V])  # first: the current orbit without its drift
+    X = np.array([_lroe_at_zero(r, vi, n) for vi in V])
+    J, dmin, dmax = obj(X)
+    ok = dmin >= keep
+    if not ok.any():  # not even the current orbit: keep it (the feedback holds it) and say so
+        X0 = _lroe_at_zero(r, v, n)
+        return Plan(X0, -math.inf, float(dmin[0]), float(dmax[0]), len(V), dv_m_s=0.0)
+    Jm = np.where(ok, J, -np.inf)
+    k = int(np.argmax(Jm))
+    # A local refinement around the best velocity.
+    best_v, best_J = V[k].copy(), float(Jm[k])
+    step = 0.2 * scale
+    for _ in range(25):
+        trial = best_v + np.column_stack([rng.normal(0, step, 48), np.zeros(48), rng.normal(0, step, 48)])
+        Xt = np.array([_lroe_at_zero(r, vi, n) for vi in trial])
+        Jt, dt_min, _ = obj(Xt)
+        Jt = np.where(dt_min >= keep, Jt, -np.inf)
+        i = int(np.argmax(Jt))
+        if Jt[i] > best_J:
+            best_v, best_J = trial[i].copy(), float(Jt[i])
+        else:
+            step *= 0.7
+    Xb = _lroe_at_zero(r, best_v, n)
+    Jb, db_min, db_max = obj(Xb[None, :])
+    return Plan(Xb, float(Jb[0]), float(db_min[0]), float(db_max[0]), len(V) + 25 * 48,
+                dv_m_s=float(np.linalg.norm(best_v - v)), v_new_H_m_s=best_v)
 
 
 # --- The re-planned run ----------------------------------------------------------------
 
 
 def _safe_transfer(
-    s: Scenario, plan: Plan, X_prev: np.ndarray, r0: Any, v0: Any, q: Any, w: Any, seg_s: float
-) -> np.ndarray:
+    s: Scenario, plan: Plan, X_prev: np.ndarray | None, r0: Any, v0: Any, q: Any, w: Any, seg_s: float
+) -> np.ndarray | None:
     """The first of the plan and its alternatives whose transfer from (r0, v0), flown by the
     LROE feedback over the segment, keeps |r| >= keep_out_m at every output sample (10 s);
-    else the previous reference X_prev (the servicer is already converging to it). The check
+    else X_prev (None: no safe plan). The check
     runs the engine with the potentials off: with the control model as the truth the
     feed-forward cancels the electrostatic acceleration, so the path is the same."""
     from .scenarios import scenario
 
-    best, best_sep = np.asarray(X_prev, dtype=float), -math.inf
-    for X in (plan.X_r_m, *plan.alternatives, X_prev):
+    for X in (plan.X_r_m, *plan.alternatives):
         try:
             chk = _core.simulate(
                 scenario(
@@ -322,10 +402,7 @@ def _safe_transfer(
         if sep >= s.keep_out_distance_m():
             plan.transfer_min_separation_m = sep
             return np.asarray(X, dtype=float)
-        if sep > best_sep:
-            best, best_sep = np.asarray(X, dtype=float), sep
-    plan.transfer_min_separation_m = best_sep  # none keeps the keep-out: the closest call is flown
-    return best
+    return None if X_prev is None else np.asarray(X_prev, dtype=float)
 
 
 @dataclass
@@ -340,7 +417,9 @@ class ReplannedResult:
     r_H: np.ndarray
     dV: np.ndarray
     plans: list[Plan] = field(default_factory=list)
+    plan_times_h: list[float] = field(default_factory=list)  #: [h] when each plan was adopted
     switches: int = 0
+    impulse_dv_m_s: float = 0.0  #: [m/s] of the Delta-V, the impulses of the plans
     min_separation_m: float = math.inf
     wall_s: float = 0.0
     completed: bool = True
@@ -357,58 +436,143 @@ class ReplannedResult:
         return {"switches": self.switches, "min_separation_m": self.min_separation_m, "wall_s": self.wall_s}
 
 
+def _lroe_at_zero(r: np.ndarray, v: np.ndarray, n: float) -> np.ndarray:
+    """LROE at t = 0 of (r_H [m], v_H [m/s]) (orbit.hpp rv_to_lroe with c = 1, s = 0)."""
+    xo = 4 * r[0] + 2 * v[1] / n
+    A1, A2 = r[0] - xo, -v[0] / n
+    return np.array([A1, A2, xo, r[1] + 2 * A2, r[2], -v[2] / n])
+
+
+def _shift_lroe(X: np.ndarray, n: float, tau: float) -> np.ndarray:
+    """The LROE, in a frame whose t = 0 is tau, of the natural orbit X (eq 12 at tau)."""
+    A1, A2, xo, yo, B1, B2 = X
+    c, s_ = math.cos(n * tau), math.sin(n * tau)
+    r = np.array([A1 * c - A2 * s_ + xo, -2 * A1 * s_ - 2 * A2 * c - 1.5 * n * tau * xo + yo, B1 * c - B2 * s_])
+    v = np.array([-n * A1 * s_ - n * A2 * c, -2 * n * A1 * c + 2 * n * A2 * s_ - 1.5 * n * xo, -n * B1 * s_ - n * B2 * c])
+    return _lroe_at_zero(r, v, n)
+
+
+def dynamic_inertia_ratio(s: Scenario, omega_BN_B: Any) -> float:
+    """I_d / I_min = |H|^2 / (2 T I_min) of a rate: 1 for a pure minor-axis spin."""
+    inertia = np.asarray(s.mass_properties().inertia_cm_B_kg_m2, dtype=float)
+    w = np.asarray(omega_BN_B, dtype=float)
+    H = inertia @ w
+    two_T = float(w @ H)
+    return float(H @ H / two_T / np.linalg.eigvalsh(inertia)[0]) if two_T > 0 else math.nan
+
+
 def replanned_run(
     s: Scenario,
     *,
     replan_h: float = 24.0,
-    approach_m: float | None = None,
+    approach_m: float | Sequence[float] | None = None,
+    when: str = "always",
+    transfer: str = "impulse",
+    segment_h: float = 12.0,
+    slew_h: float = 3.0,
+    directions: int = 200,
+    stall_ratio: float = 1.1,
     seed: int = 0,
     progress: Callable[[float, float], Any] | None = None,
 ) -> ReplannedResult:
-    """Runs s in segments of replan_h hours; at the start of each, :func:`plan_orbit` on the
-    current attitude and rate chooses X_r (orbit 'custom'), and from the second segment on
-    the servicer starts where the previous one ended (r0_H_m, v0_H_m_s), so that the LROE
-    feedback flies the transfer and its Delta-V is counted. Each segment's inertial frame is
-    the Hill frame at its start (the dynamics are invariant under that rotation on a circular
-    orbit), so its attitude is carried over as [B N'] = [B N] [N H](n tau)."""
+    """Runs s in segments; each starts where the previous one ended (r0_H_m, v0_H_m_s), in
+    the Hill frame at its start as its inertial frame (the dynamics are invariant under that
+    rotation on a circular orbit; the attitude is carried over as [B N'] = [B N] [N H](n tau)).
+
+    when = 'always': every replan_h hours :func:`plan_orbit` on the current state chooses X_r.
+    when = 'stall': the scenario's own orbit (the paper's guidance) is flown, in segments of
+    segment_h hours, until the state is a minor-axis spin (I_d / I_min <= stall_ratio); then,
+    and every replan_h hours after, the orbit is planned on the current state.
+    transfer = 'hold': each plan picks the direction of the largest reach at the approach
+    distance (the reach map's maximum: the bound for a servicer at that distance) and holds
+    the servicer there by thrust (Scenario.hold_N_m), slewing to it over slew_h along the
+    sphere. transfer = 'impulse' (default): each plan after the first is :func:`plan_impulse`, one
+    impulse onto a natural orbit through the servicer's position that never enters the
+    keep-out (passively safe; the impulse is added to the Delta-V). transfer = 'feedback':
+    :func:`plan_orbit` at approach_m (one distance, or several to try: the best mean reach
+    whose transfer is safe wins), flown by the LROE feedback and checked first with the engine
+    over the next 48 h (potentials off: the same path when the control model is the truth); a
+    plan none of whose candidates is safe keeps the orbit. The paper's LROE feedback moves
+    between orbits slowly and with in-plane excursions (docs/model.md §10.4)."""
     import time
 
     from .scenarios import scenario
 
-    if not (replan_h > 0 and math.isfinite(replan_h)):
-        raise ValueError(f"replan_h = {replan_h!r}: must be positive")
+    for name, v in (("replan_h", replan_h), ("segment_h", segment_h)):
+        if not (isinstance(v, int | float) and v > 0 and math.isfinite(v)):
+            raise ValueError(f"{name} = {v!r}: must be positive and finite")
+    if when not in ("always", "stall"):
+        raise ValueError(f"when = {when!r}: 'always' or 'stall'")
+    if transfer not in ("impulse", "feedback", "hold"):
+        raise ValueError(f"transfer = {transfer!r}: 'impulse', 'feedback' or 'hold'")
+    if not (stall_ratio >= 1 and math.isfinite(stall_ratio)):
+        raise ValueError(f"stall_ratio = {stall_ratio!r}: must be >= 1")
     if s.relative_motion != "orbit":
         raise ValueError(f"relative_motion = {s.relative_motion!r}: the re-planned run needs 'orbit'")
+    approaches: list[float | None] = (
+        [None] if approach_m is None else [float(approach_m)] if isinstance(approach_m, int | float) else
+        [float(a) for a in approach_m]
+    )
     t0 = time.perf_counter()
     total_s = float(s.hours) * 3600.0
     n = float(s.mean_motion_rad_s)
     q = np.asarray(s.quat0_BN, dtype=float)
     w = np.asarray(s.omega0_BN_B_rad_s, dtype=float)
     r0 = v0 = None
-    X_prev = None
+    X_ref: np.ndarray | None = None  # the reference in the current segment's frame
+    hold_N: np.ndarray | None = None  # the hold point in the current segment's frame
+    last_plan_s = -math.inf
     t_done, dv_done = 0.0, 0.0
     out = ReplannedResult(np.zeros(0), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), scenario=s)
     ts, Ts, ws, rs, dvs = [], [], [], [], []
     k = 0
     while t_done < total_s * (1 - 1e-12):
-        seg_s = min(replan_h * 3600.0, total_s - t_done)
-        plan = plan_orbit(s, q, w, approach_m=approach_m, seed=seed + k)
-        X_r = plan.X_r_m
-        if r0 is not None:
-            X_r = _safe_transfer(s, plan, X_prev, r0, v0, q, w, seg_s)
-        X_prev = X_r
-        out.plans.append(plan)
+        stalled = dynamic_inertia_ratio(s, w) <= stall_ratio
+        due = t_done - last_plan_s >= replan_h * 3600.0 * (1 - 1e-9)
+        plan_now = due and (when == "always" or stalled)
+        seg_s = min((replan_h if when == "always" else segment_h) * 3600.0, total_s - t_done)
+        if plan_now and transfer == "hold":
+            d_hold = float(approaches[0]) if approaches[0] is not None else 1.02 * s.keep_out_distance_m()
+            obj = _OrbitObjective(s, q, w, d_hold, directions, 8, map_samples=45)
+            j_best = int(np.argmax(obj.R[0]))
+            hold_N = d_hold * obj.grid[j_best]
+            out.plans.append(Plan(np.zeros(6), float(obj.R[0, j_best]), d_hold, d_hold, directions))
+            out.plan_times_h.append(t_done / 3600.0)
+        elif plan_now and transfer == "impulse" and r0 is not None:
+            plan = plan_impulse(s, q, w, r0, v0, seed=seed + k)
+            if plan.v_new_H_m_s is not None:  # an impulse onto a better, passively safe orbit
+                v0 = plan.v_new_H_m_s
+                dv_done += plan.dv_m_s
+                out.impulse_dv_m_s += plan.dv_m_s
+                X_ref = plan.X_r_m
+                out.plans.append(plan)
+                out.plan_times_h.append(t_done / 3600.0)
+        elif plan_now:
+            best: Plan | None = None
+            for a in approaches:
+                plan = plan_orbit(s, q, w, approach_m=a, seed=seed + k)
+                X_ok = plan.X_r_m if r0 is None else _safe_transfer(s, plan, None, r0, v0, q, w, 48 * 3600.0)
+                if X_ok is not None and (best is None or plan.mean_reach_W > best.mean_reach_W):
+                    plan.X_r_m = X_ok
+                    best = plan
+            if best is not None:
+                out.plans.append(best)
+                X_ref = best.X_r_m
+                out.plan_times_h.append(t_done / 3600.0)
+            last_plan_s = t_done
+        overrides: dict[str, Any] = {
+            "hours": seg_s / 3600.0,
+            "quat0_BN": q.tolist(),
+            "omega0_BN_B_rad_s": w.tolist(),
+            "r0_H_m": None if r0 is None else r0.tolist(),
+            "v0_H_m_s": None if v0 is None else v0.tolist(),
+        }
+        if X_ref is not None:
+            overrides.update(orbit="custom", X_r_m=X_ref.tolist())
+        if hold_N is not None:
+            overrides.update(hold_N_m=hold_N.tolist(), hold_slew_h=slew_h)
         try:
-            seg = scenario(
-                s,
-                orbit="custom",
-                X_r_m=X_r.tolist(),
-                hours=seg_s / 3600.0,
-                quat0_BN=q.tolist(),
-                omega0_BN_B_rad_s=w.tolist(),
-                r0_H_m=None if r0 is None else r0.tolist(),
-                v0_H_m_s=None if v0 is None else v0.tolist(),
-            )
+            seg = scenario(s, **overrides)
         except ValueError as e:  # e.g. the servicer ended a segment inside the contact distance
             out.completed, out.error = False, f"segment {k} at t = {t_done:.0f} s: {e}"
             break
@@ -428,6 +592,9 @@ def replanned_run(
         if not out.completed or len(r.t) < 2:
             break
         tau = float(r.t[-1])
+        X_ref = _shift_lroe(np.asarray(r.X_r, dtype=float), n, tau)  # the same orbit, next frame
+        if hold_N is not None:  # the same inertial point in the next segment's frame
+            hold_N = _dcm_NH(n * tau).T @ hold_N
         C_BN = dcm_BN(np.asarray(r.quat_BN)[-1]) @ _dcm_NH(n * tau)
         q, w = _quat_from_dcm(C_BN), np.asarray(r.omega_BN_B)[-1].copy()
         r0, v0 = np.asarray(r.r_H)[-1].copy(), np.asarray(r.v_H)[-1].copy()

@@ -34,7 +34,9 @@ GUIDANCES: dict[str, dict[str, Any]] = {
     "vp": {"potential_law": "momentum-energy", "law_p": 8.0, "law_energy_cap": 1.5},
     # The re-planned orbit (touchless.guidance.replanned_run): keys starting with "replan_"
     # are its settings, the others scenario fields.
-    "replan": {"replan_h": 24.0, "replan_approach_m": 12.75},
+    "replan": {"replan_h": 6.0, "replan_when": "always", "replan_transfer": "impulse"},
+    # Held by thrust at the direction of the largest reach, re-chosen every 8 h (docs/model.md §10.5).
+    "hold": {"replan_h": 8.0, "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75},
 }
 
 #: The energy levels T/T0 whose first crossing is timed, and the times T/T0 is read at [h].
@@ -119,7 +121,7 @@ def tumbles(
     n: int = 20,
     omega_deg_s: float | tuple[float, float] = 2.0,
     seed: int = 19,
-    guidances: Sequence[str] | Mapping[str, Mapping[str, Any]] = ("paper", "paper-hysteresis", "vp", "replan"),
+    guidances: Sequence[str] | Mapping[str, Mapping[str, Any]] = ("paper", "paper-hysteresis", "vp", "replan", "hold"),
     configuration: str = "table3",
     base: str = "fig8",
     workers: int | None = None,
@@ -259,7 +261,14 @@ def _replanned(
             row[f"quat0_BN_{i}"] = x
         for c, x in zip("xyz", st["omega0_BN_B_rad_s"], strict=True):
             row[f"omega0_BN_B_rad_s_{c}"] = x
-        r = replanned_run(s, replan_h=float(opts.get("h", 24.0)), approach_m=opts.get("approach_m"))
+        r = replanned_run(
+            s,
+            replan_h=float(opts.get("h", 24.0)),
+            segment_h=float(opts.get("h", 24.0)),
+            approach_m=opts.get("approach_m"),
+            when=str(opts.get("when", "always")),
+            transfer=str(opts.get("transfer", "impulse")),
+        )
         if not r.completed:
             row["status"], row["error"] = "failed", r.error
         row.update(tumble_metrics(r))  # type: ignore[arg-type]
