@@ -139,8 +139,10 @@ void validate(const Scenario& s) {
   if (!(s.hold_slew_h > 0 && s.hold_slew_h <= 1000)) fail("hold_slew_h", s.hold_slew_h, "must be in (0, 1000] h");
   if (!(s.hold_bandwidth_n >= 1 && s.hold_bandwidth_n <= 1000))
     fail("hold_bandwidth_n", s.hold_bandwidth_n, "must be in [1, 1000]");
-  if (s.potential_law != "energy" && s.potential_law != "momentum-energy")
-    throw InvalidInput("potential_law", s.potential_law, "must be 'energy' or 'momentum-energy'");
+  if (s.potential_law != "energy" && s.potential_law != "momentum-energy" && s.potential_law != "minor-axis-energy")
+    throw InvalidInput("potential_law", s.potential_law, "must be 'energy', 'momentum-energy' or 'minor-axis-energy'");
+  if (!(s.law_transverse_weight >= 0 && s.law_transverse_weight <= 1))
+    fail("law_transverse_weight", s.law_transverse_weight, "must be in [0, 1]");
   if (!(s.law_p >= 1 && s.law_p <= 50)) fail("law_p", s.law_p, "must be in [1, 50]");
   if (!(s.law_energy_cap == 0 || (s.law_energy_cap >= 1 && s.law_energy_cap <= 100)))
     fail("law_energy_cap", s.law_energy_cap, "must be 0 (no cap) or in [1, 100] (a multiple of T0)");

@@ -85,6 +85,29 @@ TEST_CASE("V_1 is the paper's law, and V_p returns to p = 1 past I_mid and above
   CHECK(ScenarioLaw().switching_vector_B(in) == in.omega_B);
 }
 
+TEST_CASE("The minor-axis weighted energy law: kappa = 1 is the paper's law, kappa = 0 the minor-axis rate alone",
+          "[law]") {
+  const Eigen::Matrix3d I = box_and_panel().inertia_cm_B;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
+  LawInput in;
+  in.inertia_B = &I;
+  in.omega_B = Eigen::Vector3d(0.01, -0.02, 0.015);
+  CHECK((MinorAxisEnergyLaw{1.0, es.eigenvectors()}.switching_vector_B(in) - in.omega_B).norm() < 1e-15);
+  const Eigen::Vector3d e1 = es.eigenvectors().col(0);
+  const Eigen::Vector3d w0 = MinorAxisEnergyLaw{0.0, es.eigenvectors()}.switching_vector_B(in);
+  CHECK((w0 - in.omega_B.dot(e1) * e1).norm() < 1e-15);
+  // V = 1/2 omega^T C I omega (C = diag(1, kappa, kappa) in principal axes, commuting with I):
+  // the torque's part of dV/dt, (C I omega) . (I^-1 L), is w . L.
+  const double kappa = 0.3;
+  const Eigen::Vector3d wk = MinorAxisEnergyLaw{kappa, es.eigenvectors()}.switching_vector_B(in);
+  const Eigen::Vector3d c(1, kappa, kappa);
+  const Eigen::Matrix3d Cw = es.eigenvectors() * c.asDiagonal() * es.eigenvectors().transpose();
+  const Eigen::Vector3d L(1e-4, -2e-4, 3e-4);
+  const Eigen::Vector3d dw = I.inverse() * L;  // the torque's part of omega_dot
+  const double V_dot = (Cw * I * in.omega_B).dot(dw);  // d/dt 1/2 omega^T (C I) omega, C and I commuting
+  CHECK(V_dot == Approx(wk.dot(L)).epsilon(1e-12));
+}
+
 TEST_CASE("Switching hysteresis: fig8 keeps its T(240 h) with a few % of the switches", "[law][simulator]") {
   Scenario s = preset("fig8");  // 240 h: the sliding phase, where the paper's law chatters, comes late
   const Result paper = simulate(s);

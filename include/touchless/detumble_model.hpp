@@ -186,12 +186,14 @@ class DetumbleModel {
     cm_error_B_ = s.believed_cm_B_m ? Eigen::Vector3d(truth_mp.cm_B_m - *s.believed_cm_B_m)
                                     : Eigen::Vector3d::Zero();
     feedforward_is_truth_ = cm_error_B_.isZero(0.0) && same_interaction(truth_, control_) && !sensing_on();
-    law_ = s.potential_law == "momentum-energy"
-               ? ScenarioLaw(ScenarioLaw::Kind::MomentumEnergy,
-                             MomentumEnergyLaw{s.law_p, s.law_energy_cap > 0 ? s.law_energy_cap
-                                                                             : std::numeric_limits<double>::infinity()})
-               : ScenarioLaw();
     principal_ = principal_moments(I_);
+    const MomentumEnergyLaw me{s.law_p, s.law_energy_cap > 0 ? s.law_energy_cap : std::numeric_limits<double>::infinity()};
+    if (s.potential_law == "momentum-energy") {
+      law_ = ScenarioLaw(ScenarioLaw::Kind::MomentumEnergy, me);
+    } else if (s.potential_law == "minor-axis-energy") {
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I_);
+      law_ = ScenarioLaw(ScenarioLaw::Kind::MinorAxisEnergy, me, MinorAxisEnergyLaw{s.law_transverse_weight, es.eigenvectors()});
+    }
     if (s.hold_N_m && s.relative_motion == RelativeMotion::Orbit) {
       hold_ = true;
       Eigen::Vector3d r, v;

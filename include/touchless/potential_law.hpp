@@ -78,6 +78,24 @@ struct MomentumEnergyLaw {
   }
 };
 
+//! The energy law with the principal axes weighted (docs/model.md §10.2): V = 1/2 sum_i c_i
+//! I_i omega_i^2 about the principal axes e_i (ascending moments), c = (1, kappa, kappa):
+//! w = sum_i c_i (omega . e_i) e_i. kappa = 1 is the paper's law. With kappa << 1 the sign
+//! is chosen for the minor-axis rate, the one only a well-placed servicer can drain, and not
+//! for the small transverse wobble that the sign-independent torques keep re-exciting near
+//! the target (measured: greedy on T, 90 % of the switchable work went into that wobble).
+//! For kappa != 1, dV/dt has a gyroscopic part (1 - kappa) omega_1 (I_2 - I_3) omega_2 omega_3,
+//! small for this nearly axisymmetric body: V is a heuristic, not a strict Lyapunov function.
+struct MinorAxisEnergyLaw {
+  double kappa = 0.1;                                   //!< weight of the transverse axes
+  Eigen::Matrix3d axes_B = Eigen::Matrix3d::Identity();  //!< principal axes (columns, ascending moments)
+  Eigen::Vector3d switching_vector_B(const LawInput& x) const {
+    Eigen::Vector3d c = axes_B.transpose() * x.omega_B;
+    c[1] *= kappa, c[2] *= kappa;
+    return axes_B * c;
+  }
+};
+
 namespace detail {
 template <class P, class = void>
 struct has_switching_vector : std::false_type {};
@@ -102,22 +120,28 @@ constexpr bool check_potential_law() {
 }
 static_assert(check_potential_law<EnergyLaw>());
 static_assert(check_potential_law<MomentumEnergyLaw>());
+static_assert(check_potential_law<MinorAxisEnergyLaw>());
 
 //! The laws a Scenario selects by name (Scenario::potential_law), dispatched without
 //! allocation or virtual calls.
 class ScenarioLaw {
  public:
-  enum class Kind { Energy, MomentumEnergy };
+  enum class Kind { Energy, MomentumEnergy, MinorAxisEnergy };
   ScenarioLaw() = default;
-  ScenarioLaw(Kind k, MomentumEnergyLaw me) : kind_(k), me_(me) {}
+  ScenarioLaw(Kind k, MomentumEnergyLaw me, MinorAxisEnergyLaw ma = {}) : kind_(k), me_(me), ma_(ma) {}
   Kind kind() const { return kind_; }
   Eigen::Vector3d switching_vector_B(const LawInput& x) const {
-    return kind_ == Kind::Energy ? EnergyLaw{}.switching_vector_B(x) : me_.switching_vector_B(x);
+    switch (kind_) {
+      case Kind::MomentumEnergy: return me_.switching_vector_B(x);
+      case Kind::MinorAxisEnergy: return ma_.switching_vector_B(x);
+      default: return EnergyLaw{}.switching_vector_B(x);
+    }
   }
 
  private:
   Kind kind_ = Kind::Energy;
   MomentumEnergyLaw me_;
+  MinorAxisEnergyLaw ma_;
 };
 static_assert(check_potential_law<ScenarioLaw>());
 

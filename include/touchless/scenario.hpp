@@ -100,6 +100,7 @@ struct Scenario {
   std::string potential_law = "energy";
   double law_p = 8.0;             //!< exponent p of V_p = |H|^2 / I_d^p ("momentum-energy")
   double law_energy_cap = 1.5;    //!< T / T0 above which V_p returns to p = 1 (0: no cap)
+  double law_transverse_weight = 0.1;  //!< kappa of "minor-axis-energy": the transverse axes' weight
   //! Switching hysteresis: switch only when the held sign is wrong by this fraction of the
   //! largest |s| the geometry allows, |phi_T| |w| |L_ST| (0: switch at s = 0, the paper).
   double switch_hysteresis = 0.0;
@@ -227,8 +228,11 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   // The potential law, docs/model.md §10 (issue 19).
   v("potential_law", &S::potential_law,
     "'energy' (DEFAULT): the paper's V = T, eqs (9)-(11); 'momentum-energy': V_p = |H|^2 / I_d^p, which\n"
-    "moves a minor-axis spin toward the major axis (docs/model.md §10)");
+    "moves a minor-axis spin toward the major axis; 'minor-axis-energy': the energy with the transverse\n"
+    "principal axes weighted by law_transverse_weight (docs/model.md §10)");
   v("law_p", &S::law_p, "exponent p of V_p ('momentum-energy'), in [1, 50]; p = 1 is the energy law");
+  v("law_transverse_weight", &S::law_transverse_weight,
+    "weight kappa of the transverse principal axes in 'minor-axis-energy', in [0, 1]; 1: the energy law");
   v("law_energy_cap", &S::law_energy_cap,
     "T / T0 above which V_p returns to p = 1 ('momentum-energy'), in [1, 100]; 0: no cap");
   v("switch_hysteresis", &S::switch_hysteresis,

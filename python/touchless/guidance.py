@@ -38,6 +38,7 @@ __all__ = [
     "control_interaction",
     "dcm_BN",
     "dynamic_inertia_ratio",
+    "minor_axis_part",
     "plan_orbit",
     "reach_map",
     "replanned_run",
@@ -452,6 +453,14 @@ def _shift_lroe(X: np.ndarray, n: float, tau: float) -> np.ndarray:
     return _lroe_at_zero(r, v, n)
 
 
+def minor_axis_part(s: Scenario, omega_BN_B: Any) -> np.ndarray:
+    """[rad/s] The component of a rate along the minor principal axis (the stalled spin)."""
+    inertia = np.asarray(s.mass_properties().inertia_cm_B_kg_m2, dtype=float)
+    e1 = np.linalg.eigh(inertia)[1][:, 0]
+    w = np.asarray(omega_BN_B, dtype=float)
+    return np.asarray((w @ e1) * e1)
+
+
 def dynamic_inertia_ratio(s: Scenario, omega_BN_B: Any) -> float:
     """I_d / I_min = |H|^2 / (2 T I_min) of a rate: 1 for a pure minor-axis spin."""
     inertia = np.asarray(s.mass_properties().inertia_cm_B_kg_m2, dtype=float)
@@ -533,7 +542,12 @@ def replanned_run(
         seg_s = min((replan_h if when == "always" else segment_h) * 3600.0, total_s - t_done)
         if plan_now and transfer == "hold":
             d_hold = float(approaches[0]) if approaches[0] is not None else 1.02 * s.keep_out_distance_m()
-            obj = _OrbitObjective(s, q, w, d_hold, directions, 8, map_samples=45)
+            w_plan = w
+            if dynamic_inertia_ratio(s, w) <= stall_ratio:
+                # Mostly a minor-axis spin: aim at its rate. The transverse rates left are
+                # small and are drained anywhere; aimed at, they are only re-excited.
+                w_plan = minor_axis_part(s, w)
+            obj = _OrbitObjective(s, q, w_plan, d_hold, directions, 8, map_samples=45)
             j_best = int(np.argmax(obj.R[0]))
             hold_N = d_hold * obj.grid[j_best]
             out.plans.append(Plan(np.zeros(6), float(obj.R[0, j_best]), d_hold, d_hold, directions))

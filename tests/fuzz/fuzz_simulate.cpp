@@ -173,8 +173,24 @@ const std::vector<Set>& extension_setters() {
 const std::vector<Set>& law_setters() {
   static const std::vector<Set> table = {
       [](Scenario& s, FuzzedDataProvider& p) {
-        s.potential_law = pick(p, {"energy", "momentum-energy", "greedy"});
+        s.potential_law = pick(p, {"energy", "momentum-energy", "minor-axis-energy", "greedy"});
       },
+      [](Scenario& s, FuzzedDataProvider& p) { s.law_transverse_weight = value(p, -0.5, 1.5); },
+      [](Scenario& s, FuzzedDataProvider& p) {
+        if (p.ConsumeBool()) s.hold_N_m = vec3(p, -40, 40);
+        else s.hold_N_m.reset();
+      },
+      [](Scenario& s, FuzzedDataProvider& p) { s.hold_slew_h = value(p, -1, 2000); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.hold_bandwidth_n = value(p, 0, 2000); },
+      [](Scenario& s, FuzzedDataProvider& p) {
+        if (p.ConsumeBool()) s.r0_H_m = vec3(p, -40, 40);
+        else s.r0_H_m.reset();
+      },
+      [](Scenario& s, FuzzedDataProvider& p) {
+        if (p.ConsumeBool()) s.v0_H_m_s = vec3(p, -0.1, 0.1);
+        else s.v0_H_m_s.reset();
+      },
+      [](Scenario& s, FuzzedDataProvider& p) { s.keep_out_m = value(p, -1, 40); },
       [](Scenario& s, FuzzedDataProvider& p) { s.law_p = value(p, -1, 60); },
       [](Scenario& s, FuzzedDataProvider& p) { s.law_energy_cap = value(p, -1, 200); },
       [](Scenario& s, FuzzedDataProvider& p) { s.switch_hysteresis = value(p, -0.1, 1); },
@@ -207,7 +223,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (int c = 0; c < more_changes && p.remaining_bytes() > 0; ++c)
     more[p.ConsumeIntegral<unsigned char>() % more.size()](s, p);
   const auto& laws = law_setters();
-  const int law_changes = p.remaining_bytes() > 0 ? p.ConsumeIntegral<unsigned char>() % 5 : 0;
+  const int law_changes = p.remaining_bytes() > 0 ? p.ConsumeIntegral<unsigned char>() % 8 : 0;
   for (int c = 0; c < law_changes && p.remaining_bytes() > 0; ++c)
     laws[p.ConsumeIntegral<unsigned char>() % laws.size()](s, p);
   s.max_wall_s = kWallBudget_s;

@@ -52,6 +52,7 @@ SPECIAL = {
     "keep_out_m": 14.0,
     "switch_hysteresis": 0.05,
     "r0_H_m": [0.0, 20.0, 0.0],
+    "hold_N_m": [0.0, 15.0, 0.0],
     "v0_H_m_s": [1e-3, 0.0, 0.0],
 }
 
@@ -121,7 +122,7 @@ def _toml_value(v):
 
 #: Fields whose test value excludes another's: the cylinder excludes offset_mass = x-edge, the
 #: Sun direction the fixed sunlit areas, the initial relative state the fixed-inertial motion.
-_OWN_FILE = ("target", "charging_sun_N", "r0_H_m", "v0_H_m_s")
+_OWN_FILE = ("target", "charging_sun_N", "r0_H_m", "v0_H_m_s", "hold_N_m")
 
 
 def test_every_scenario_field_is_reachable_from_toml_and_sweeps(tmp_path):

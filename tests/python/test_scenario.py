@@ -131,8 +131,9 @@ def test_python_presets_equal_cpp_presets_every_field(name):
 def test_field_names_cover_to_dict():
     s = touchless.Scenario()
     assert tuple(s.to_dict()) == touchless.Scenario.field_names
-    # + integrator, servicer_spheres; + 15 charging_*, 5 sensing_*; + 4 potential-law fields, r0_H_m, v0_H_m_s, keep_out_m
-    assert len(touchless.Scenario.field_names) == 76
+    # + integrator, servicer_spheres; + 15 charging_*, 5 sensing_*; + 5 potential-law fields, r0_H_m, v0_H_m_s,
+    # 3 hold_*, keep_out_m
+    assert len(touchless.Scenario.field_names) == 80
     assert touchless.OrbitOptimizerSettings.field_names == (
         "r_star_m",
         "upper_bound_m",

@@ -35,8 +35,14 @@ GUIDANCES: dict[str, dict[str, Any]] = {
     # The re-planned orbit (touchless.guidance.replanned_run): keys starting with "replan_"
     # are its settings, the others scenario fields.
     "replan": {"replan_h": 6.0, "replan_when": "always", "replan_transfer": "impulse"},
-    # Held by thrust at the direction of the largest reach, re-chosen every 8 h (docs/model.md §10.5).
-    "hold": {"replan_h": 8.0, "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75},
+    # The minor-axis weighted energy law on the paper's orbit.
+    "axis-law": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1},
+    # Held by thrust at the direction of the largest reach, re-chosen every 8 h, with the
+    # paper's law ("hold-energy") and with the minor-axis law ("hold", docs/model.md §10.5).
+    "hold-energy": {"replan_h": 8.0, "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75,
+                    "replan_stall_ratio": 2.0},
+    "hold": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
+             "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75, "replan_stall_ratio": 2.0},
 }
 
 #: The energy levels T/T0 whose first crossing is timed, and the times T/T0 is read at [h].
@@ -121,7 +127,7 @@ def tumbles(
     n: int = 20,
     omega_deg_s: float | tuple[float, float] = 2.0,
     seed: int = 19,
-    guidances: Sequence[str] | Mapping[str, Mapping[str, Any]] = ("paper", "paper-hysteresis", "vp", "replan", "hold"),
+    guidances: Sequence[str] | Mapping[str, Mapping[str, Any]] = ("paper", "axis-law", "hold"),
     configuration: str = "table3",
     base: str = "fig8",
     workers: int | None = None,
@@ -268,6 +274,7 @@ def _replanned(
             approach_m=opts.get("approach_m"),
             when=str(opts.get("when", "always")),
             transfer=str(opts.get("transfer", "impulse")),
+            stall_ratio=float(opts.get("stall_ratio", 1.1)),
         )
         if not r.completed:
             row["status"], row["error"] = "failed", r.error
