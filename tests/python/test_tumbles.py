@@ -117,3 +117,34 @@ def test_tumble_metrics_read_the_result():
     assert math.isnan(m["T_120h"])
     assert m["min_separation_m"] == pytest.approx(17.5, rel=1e-6)
     assert np.linalg.norm([m["spin_axis_x"], m["spin_axis_y"], m["spin_axis_z"]]) == pytest.approx(1.0)
+
+
+def test_minor_axis_part_and_the_inertia_ratio():
+    s = touchless.scenario("fig8")
+    inertia = np.asarray(s.mass_properties().inertia_cm_B_kg_m2)
+    lam, V = np.linalg.eigh(inertia)
+    w = 0.02 * V[:, 0] + 0.003 * V[:, 2]
+    assert np.allclose(guidance.minor_axis_part(s, w), 0.02 * V[:, 0], atol=1e-15)
+    assert guidance.dynamic_inertia_ratio(s, V[:, 0]) == pytest.approx(1.0)
+    assert guidance.dynamic_inertia_ratio(s, V[:, 2]) == pytest.approx(lam[2] / lam[0])
+
+
+def test_held_guidance_keeps_the_keep_out_and_counts_its_thrust():
+    s = touchless.scenario("fig8", hours=16, potential_law="minor-axis-energy")
+    r = guidance.replanned_run(s, replan_h=8, segment_h=8, transfer="hold", approach_m=12.75)
+    assert r.completed, r.error
+    assert len(r.plans) == 2 and r.plan_times_h == [0.0, 8.0]
+    assert r.min_separation_m >= s.keep_out_distance_m()
+    assert r.min_separation_m == pytest.approx(12.75, rel=1e-3)  # the slew from 17.5 m ends on the sphere
+    assert r.dV[-1] > r.dV[len(r.dV) // 2] > 0
+    assert r.T[-1] < r.T[0]
+    with pytest.raises(ValueError, match="transfer"):
+        guidance.replanned_run(s, transfer="teleport")
+
+
+@pytest.mark.parametrize("name", ["hold", "hold-15", "hold-stall", "axis-law", "replan"])
+def test_the_study_guidances_are_valid_settings(name):
+    from touchless.studies.tumbles import GUIDANCES
+
+    fields = {k: v for k, v in GUIDANCES[name].items() if not k.startswith("replan_")}
+    touchless.scenario("fig8", **fields)  # raises ValueError if a field or value is wrong

@@ -30,8 +30,9 @@ studies (defaults take ~1 min each on 2 cores; full sizes in brackets):
             (BEM datasets cached in DIR/cache; ~40 min on 2 cores the first time)
   charging  quiet/disturbed x sunlit/eclipse x beam limits 100-1000 uA: achieved potentials, transition
             times, beam power, and fig8 with the achieved potentials   default --hours 24  [--hours 240]
-  tumbles   n random tumbles (rate direction and attitude uniform, 2 deg/s, seed 19) with each guidance:
-            paper, paper-hysteresis, vp, replan; success at T/T0 <= 1e-2 / 1e-3 with Wilson intervals
+  tumbles   n random tumbles (rate direction and attitude uniform, --omega-deg-s 2, --seed 19) with each
+            guidance (--guidances paper,axis-law,hold; also paper-hysteresis, vp, replan, hold-15,
+            hold-stall); success at T/T0 <= 1e-2 / 1e-3 with Wilson intervals, Delta-V, final spin axes
                                                       default --n 20 --hours 240  [--n 200 --hours 240]
 Each writes DIR/<study>.parquet (rerun to resume), DIR/<study>*.png and DIR/<study>_summary.json.
 """
@@ -51,6 +52,17 @@ def _cmd_study(args: Any) -> int:
             err("--directions is an option of the cone study")
             return EXIT_USAGE
         kwargs["directions"] = args.directions
+    if args.omega_deg_s is not None or args.guidances is not None or args.seed is not None:
+        if args.study != "tumbles":
+            err("--omega-deg-s, --guidances and --seed are options of the tumbles study")
+            return EXIT_USAGE
+        if args.omega_deg_s is not None:
+            w = [float(x) for x in args.omega_deg_s.split(",")]
+            kwargs["omega_deg_s"] = w[0] if len(w) == 1 else (w[0], w[1])
+        if args.guidances is not None:
+            kwargs["guidances"] = tuple(args.guidances.split(","))
+        if args.seed is not None:
+            kwargs["seed"] = args.seed
     if args.study == "fidelity":
         kwargs.pop("progress", None)
     if args.study == "scaling":
@@ -89,6 +101,9 @@ def register(sub: Any) -> None:
     p.add_argument("--workers", type=int, help="threads or worker processes (default all cores; scaling: 1..N)")
     p.add_argument("--processes", action="store_true", help="dask LocalCluster worker processes instead of threads")
     p.add_argument("--directions", choices=["rate", "momentum", "attitude"], help="cone: the direction grid")
+    p.add_argument("--omega-deg-s", metavar="W[,W_MAX]", help="tumbles: |omega0| [deg/s], or a range lo,hi (default 2)")
+    p.add_argument("--guidances", metavar="G,G", help="tumbles: paper, paper-hysteresis, vp, axis-law, replan, hold, ...")
+    p.add_argument("--seed", type=int, help="tumbles: seed of the tumble states (default 19)")
     p.add_argument("--scheduler", metavar="ADDR", help="dask scheduler address (default: threads of this process)")
     add_progress_flags(p)
     p.set_defaults(func=_cmd_study)

@@ -43,6 +43,12 @@ GUIDANCES: dict[str, dict[str, Any]] = {
                     "replan_stall_ratio": 2.0},
     "hold": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
              "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75, "replan_stall_ratio": 2.0},
+    # Variants for the Delta-V trade: held at 15 m; the paper's orbit until the spin is mostly
+    # about the minor axis (I_d <= 2 I_min), then held.
+    "hold-15": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
+                "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 15.0, "replan_stall_ratio": 2.0},
+    "hold-stall": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
+                   "replan_when": "stall", "replan_transfer": "hold", "replan_approach_m": 12.75, "replan_stall_ratio": 2.0},
 }
 
 #: The energy levels T/T0 whose first crossing is timed, and the times T/T0 is read at [h].
@@ -80,6 +86,10 @@ def tumble_metrics(r: Result) -> dict[str, Any]:
         out[f"t_{tag}_h"] = first_crossing_h(hours, ratio, level)
     out["T_peak_ratio"] = float(ratio.max())
     out["dV_m_s"] = float(r.dV[-1])
+    dV = np.asarray(r.dV, dtype=float)
+    for tag in LEVELS.values():  # the Delta-V spent until the level was reached (a mission ends there)
+        t = out[f"t_{tag}_h"]
+        out[f"dV_to_{tag}_m_s"] = float(np.interp(t, hours, dV)) if math.isfinite(t) else math.nan
     out["min_separation_m"] = float(
         r.stats.get("min_separation_m", np.linalg.norm(np.asarray(r.r_H, dtype=float), axis=1).min())
     )
@@ -211,6 +221,10 @@ def tumbles(
         res["median_T_peak_ratio"] = _f(np.median(sub["T_peak_ratio"]))
         res["max_T_peak_ratio"] = _f(sub["T_peak_ratio"].max())
         res["dV_m_s"] = {q: _f(sub["dV_m_s"].quantile(x)) for q, x in (("median", 0.5), ("p90", 0.9), ("max", 1.0))}
+        if "dV_to_1e-2_m_s" in sub:
+            res["dV_to_1e-2_m_s"] = {
+                q: _f(sub["dV_to_1e-2_m_s"].quantile(x)) for q, x in (("median", 0.5), ("p90", 0.9), ("max", 1.0))
+            }
         res["min_separation_m"] = _f(sub["min_separation_m"].min())
         res["median_switches"] = _f(np.median(sub["switches"]))
         stalled = sub[sub["T_final_ratio"] > 1e-2]
@@ -227,6 +241,14 @@ def tumbles(
                 "max": _f(r.max()),
                 "fraction_within_2x": _f((r <= 2.0).mean()),
             }
+            sub = runs[runs["guidance"] == name].set_index("state")
+            if "dV_to_1e-2_m_s" in sub:
+                r2 = sub["dV_to_1e-2_m_s"] / ref  # until 1e-2, against the paper's whole run
+                summary["results"][name]["dV_to_1e-2_over_paper_240h"] = {
+                    "median": _f(r2.median()),
+                    "max": _f(r2.max()),
+                    "fraction_within_2x": _f((r2 <= 2.0).mean()),
+                }
     paths = _figures(out, runs, list(chosen), hours, n, omega_deg_s)
     return finish(out, "tumbles", summary, paths, table_path)
 
