@@ -83,7 +83,8 @@ struct MomentumEnergyLaw {
 //! w = sum_i c_i (omega . e_i) e_i. kappa = 1 is the paper's law. With kappa << 1 the sign
 //! is chosen for the minor-axis rate, the one only a well-placed servicer can drain, and not
 //! for the small transverse wobble that the sign-independent torques keep re-exciting near
-//! the target (measured: greedy on T, 90 % of the switchable work went into that wobble).
+//! the target (measured on a held tumble: greedy on T, the energy fell at a tenth of the rate
+//! the reach map gives for its minor-axis spin; docs/model.md §10.5).
 //! For kappa != 1, dV/dt has a gyroscopic part (1 - kappa) omega_1 (I_2 - I_3) omega_2 omega_3,
 //! small for this nearly axisymmetric body: V is a heuristic, not a strict Lyapunov function.
 struct MinorAxisEnergyLaw {
