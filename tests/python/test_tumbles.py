@@ -148,3 +148,21 @@ def test_the_study_guidances_are_valid_settings(name):
 
     fields = {k: v for k, v in GUIDANCES[name].items() if not k.startswith("replan_")}
     touchless.scenario("fig8", **fields)  # raises ValueError if a field or value is wrong
+
+
+def test_study_from_the_command_line(tmp_path):
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-m", "touchless", "study", "tumbles", "--out", str(tmp_path), "--n", "2", "--hours", "3",
+         "--guidances", "paper,hold", "--omega-deg-s", "1", "--seed", "5", "--no-progress"],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert out.returncode == 0, out.stderr
+    summary = json.loads((tmp_path / "tumbles_summary.json").read_text())
+    assert summary["seed"] == 5 and summary["omega_deg_s"] == 1.0
+    assert set(summary["results"]) == {"paper", "hold"}
+    bad = subprocess.run([sys.executable, "-m", "touchless", "study", "cone", "--out", str(tmp_path), "--seed", "1"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode != 0 and "tumbles study" in bad.stderr

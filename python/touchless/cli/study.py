@@ -52,6 +52,11 @@ def _cmd_study(args: Any) -> int:
             err("--directions is an option of the cone study")
             return EXIT_USAGE
         kwargs["directions"] = args.directions
+    if args.configuration is not None:
+        if args.study != "tumbles":
+            err("--configuration is an option of the tumbles study")
+            return EXIT_USAGE
+        kwargs["configuration"] = args.configuration
     if args.omega_deg_s is not None or args.guidances is not None or args.seed is not None:
         if args.study != "tumbles":
             err("--omega-deg-s, --guidances and --seed are options of the tumbles study")
@@ -104,6 +109,7 @@ def register(sub: Any) -> None:
     p.add_argument("--omega-deg-s", metavar="W[,W_MAX]", help="tumbles: |omega0| [deg/s], or a range lo,hi (default 2)")
     p.add_argument("--guidances", metavar="G,G", help="tumbles: paper, paper-hysteresis, vp, axis-law, replan, hold, ...")
     p.add_argument("--seed", type=int, help="tumbles: seed of the tumble states (default 19)")
+    p.add_argument("--configuration", choices=["table3", "realistic"], help="tumbles: truth and sensing (default table3)")
     p.add_argument("--scheduler", metavar="ADDR", help="dask scheduler address (default: threads of this process)")
     add_progress_flags(p)
     p.set_defaults(func=_cmd_study)

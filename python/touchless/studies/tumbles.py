@@ -58,6 +58,18 @@ READ_AT_H = (24.0, 120.0, 240.0, 720.0)
 #: The study's configurations: name -> scenario overrides on the base preset.
 CONFIGURATIONS: dict[str, dict[str, Any]] = {
     "table3": {},  # Table 3 3-sphere truth and control (fig8's set-up)
+    # Realistic: the 5-sphere volume model fitted to the boundary-element field with the
+    # polarisable (32-sphere) servicer as the truth, as the fidelity study's detumble runs
+    # (the 400-sphere truth costs ~30 min per 240 h run), 3-sphere control, charging in
+    # sunlight (the charging study's mid-range sunlit areas) and 5 % Gauss-Markov reading error.
+    "realistic": {
+        "truth_model": "box-and-panel-vmsm-5",
+        "servicer_spheres": 32,
+        "charging": True,
+        "charging_sunlit_area_T_m2": 24.0,
+        "charging_sunlit_area_S_m2": math.pi * 2.0**2,
+        "sensing_gm_std": 0.05,
+    },
 }
 
 
@@ -180,6 +192,7 @@ def tumbles(
     for name, overrides in chosen.items():
         if any(k.startswith("replan_") for k in overrides):
             df = _replanned(base_s, overrides, out / f"tumbles_{name}.parquet", samples, n, seed, hours, workers)
+            # (the table's key holds the whole scenario: another configuration never reuses a row)
             df.insert(0, "guidance", name)
             df["state"] = np.arange(len(df))
             frames.append(df)
