@@ -206,6 +206,17 @@ class Scenario:
     erk_handover_steps: int
     max_steps: int
     max_wall_s: float
+    potential_law: str
+    law_p: float
+    law_transverse_weight: float
+    law_energy_cap: float
+    switch_hysteresis: float
+    r0_H_m: np.ndarray | None
+    v0_H_m_s: np.ndarray | None
+    hold_N_m: np.ndarray | None
+    hold_slew_h: float
+    hold_bandwidth_n: float
+    keep_out_m: float
     omega0_deg_s: np.ndarray
     omega_sat_deg_s: float
     def __init__(self, **fields: Any) -> None: ...
@@ -218,6 +229,7 @@ class Scenario:
     def validate(self) -> None: ...
     def initial_momentum_N(self) -> np.ndarray: ...
     def mass_properties(self) -> MassProperties: ...
+    def keep_out_distance_m(self) -> float: ...
 
 def preset_names() -> list[str]: ...
 def preset(name: str) -> Scenario: ...

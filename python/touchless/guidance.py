@@ -10,10 +10,13 @@ run that flies it.
   phi_max |phi_T| |e_i . L_ST| about each principal axis e_i, over directions at a distance.
 - :func:`plan_orbit` - the natural CW orbit (LROE, no drift) that maximises the mean reach
   over one orbit, with every sampled |r| at or above the approach distance.
-- :func:`replanned_run` - a run in segments: at the start of each the orbit is planned on the
-  current state, and the LROE feedback flies the transfer from where the servicer is
-  (Scenario.r0_H_m, v0_H_m_s); Delta-V, switches and the smallest separation are summed over
-  the segments.
+- :func:`plan_impulse` - the natural orbit through the servicer's position, one impulse
+  away, with the largest mean reach among those that never enter the keep-out.
+- :func:`replanned_run` - a run in segments, each starting where the previous one ended
+  (Scenario.r0_H_m, v0_H_m_s): the servicer held by thrust at the direction of the largest
+  reach (Scenario.hold_N_m, ``transfer="hold"``: the guidance that detumbles every tumble of
+  the study, docs/model.md §10.5), or moved between natural orbits by impulses or by the
+  LROE feedback. Delta-V, switches and the smallest separation are summed over the segments.
 
 The control model's torque about the CM is what the maps use: they say what the controller
 can do with what it believes, not what the truth would do.
@@ -214,6 +217,7 @@ class Plan:
     alternatives: list[np.ndarray] = field(default_factory=list)
     transfer_min_separation_m: float = math.nan  #: [m] on the checked transfer (replanned_run)
     dv_m_s: float = 0.0  #: [m/s] the impulse onto the orbit (plan_impulse)
+    hold_N_m: np.ndarray | None = None  #: [m] the hold point in the segment's N (transfer "hold")
     v_new_H_m_s: np.ndarray | None = None  #: [m/s] the velocity after the impulse (plan_impulse)
 
 
@@ -550,7 +554,7 @@ def replanned_run(
             obj = _OrbitObjective(s, q, w_plan, d_hold, directions, 8, map_samples=45)
             j_best = int(np.argmax(obj.R[0]))
             hold_N = d_hold * obj.grid[j_best]
-            out.plans.append(Plan(np.zeros(6), float(obj.R[0, j_best]), d_hold, d_hold, directions))
+            out.plans.append(Plan(np.zeros(6), float(obj.R[0, j_best]), d_hold, d_hold, directions, hold_N_m=hold_N))
             out.plan_times_h.append(t_done / 3600.0)
         elif plan_now and transfer == "impulse" and r0 is not None:
             plan = plan_impulse(s, q, w, r0, v0, seed=seed + k)
