@@ -53,7 +53,10 @@ void rhs_without_heap(Model& model) {
     for (int k = 0; k < 100; ++k) {
       const double t = 1000.0 + 7.0 * k;
       model.rhs(t, y, f);
-      sum += f.norm() + std::abs(model.switching(t, y)) + model.phi_S(t, y);
+      sum += f.norm() + std::abs(model.switching(t, y)) + model.phi_S(t, y) + model.switch_margin(t, y);
+      Vector6d x, xdot;
+      model.reference_motion(t, x, xdot);
+      sum += x.norm() + xdot.norm();
     }
   }
   CHECK(std::isfinite(sum));
@@ -102,6 +105,22 @@ TEST_CASE("The fixed-size detumble right-hand side allocates nothing", "[no_mall
   CHECK_NOTHROW(rhs_without_heap(m33));
   auto m21 = make_msm_detumble_model(s, mp, msm_model<2>(mp.cm_B_m), msm_model<1>(mp.cm_B_m), s.X_r_m);
   CHECK_NOTHROW(rhs_without_heap(m21));
+}
+
+TEST_CASE("Every potential law, the hysteresis and the hold allocate nothing in the hot path", "[no_malloc]") {
+  const MassProperties mp = box_and_panel();
+  for (const char* law : {"energy", "momentum-energy", "minor-axis-energy"}) {
+    Scenario s = model_scenario();
+    s.potential_law = law;
+    s.switch_hysteresis = 0.05;
+    s.hold_N_m = Eigen::Vector3d(0, 0, 15);  // the hold reference in rhs, reference_motion and the Jacobian
+    auto m = make_msm_detumble_model(s, mp, msm_model<3>(mp.cm_B_m), msm_model<3>(mp.cm_B_m), s.X_r_m);
+    m.start((State() << 1, 0, 0, 0, 0.01, 0.02, 0.01, 0, 17.5, 0, 0, 0, 0, 0).finished());  // T0 of the law
+    CHECK_NOTHROW(rhs_without_heap(m));
+    StateJac J;
+    NoMalloc guard;
+    m.jac_implicit(1000.0, J);
+  }
 }
 
 TEST_CASE("With charging on, the right-hand side and the truth capacitance allocate nothing", "[no_malloc]") {
