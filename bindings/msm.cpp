@@ -3,6 +3,7 @@
 #include "bindings.hpp"
 #include "touchless/mass.hpp"
 #include "touchless/msm.hpp"
+#include "touchless/reach.hpp"
 
 namespace touchless::python {
 
@@ -101,6 +102,24 @@ void bind_msm(py::module_& m) {
            "Charges, forces and torque with the servicer centre at servicer_position_B [m] (from\n"
            "the target CM, in B) and potentials phi_S, phi_T [V]. ValueError on overlap or\n"
            "non-finite input, RuntimeError if the elastance is ill-conditioned.")
+      .def(
+          "reach_map",
+          [](const Interaction& i, const Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>& quat_BN,
+             const RowsX3& omega_BN_B, const RowsX3& directions_N, const Eigen::VectorXd& distances_m, double phi_S,
+             double phi_T) {
+            if (quat_BN.rows() != omega_BN_B.rows())
+              throw py::value_error("omega_BN_B has " + std::to_string(omega_BN_B.rows()) +
+                                    " rows: must equal the rows of quat_BN (" + std::to_string(quat_BN.rows()) + ")");
+            const Eigen::Matrix4Xd q = quat_BN.transpose();
+            const Eigen::Matrix3Xd w = omega_BN_B.transpose(), u = directions_N.transpose();
+            py::gil_scoped_release nogil;
+            return reach_map(i, q, w, u, distances_m, phi_S, phi_T);
+          },
+          py::arg("quat_BN"), py::arg("omega_BN_B"), py::arg("directions_N"), py::arg("distances_m"), py::arg("phi_S"),
+          py::arg("phi_T"),
+          "[W] the reach map (docs/model.md §10.4), shape (len(distances_m), len(directions_N)): the mean over the\n"
+          "instants (rows of quat_BN, omega_BN_B [rad/s]) of the energy rate the greedy sign extracts with the\n"
+          "servicer at d u_N (u_N a row of directions_N, d in distances_m [m]); the GIL is released")
       .def("elastance", &Interaction::elastance, py::arg("servicer_position_B"),
            "[1/m] full elastance S of eq (3), servicer sphere first")
       .def_property_readonly(

@@ -8,6 +8,7 @@
 #include "test_util.hpp"
 #include "touchless/control.hpp"
 #include "touchless/potential_law.hpp"
+#include "touchless/reach.hpp"
 #include "touchless/simulator.hpp"
 
 using namespace touchless;
@@ -222,4 +223,34 @@ TEST_CASE("Hold: the slew follows the sphere to the point and stays there, fixed
   CHECK(r.stats.min_separation_m > 12.7);
   s.hold_N_m = Eigen::Vector3d(12, 0, 0);  // inside the 12.5 m keep-out
   CHECK_THROWS_AS(validate(s), InvalidInput);
+}
+
+TEST_CASE("The reach map is the mean greedy rate of the control model's decomposition", "[law][reach]") {
+  const MassProperties mp = box_and_panel();
+  const MsmInteraction<3> msm(msm_model<3>(mp.cm_B_m), SphereSet<1>(VectorN<1>::Constant(2.0), Positions<1>::Zero()));
+  Eigen::Matrix4Xd q(4, 2);
+  q.col(0) << 1, 0, 0, 0;
+  q.col(1) = Quat(0.9, 0.1, -0.3, 0.2).normalized();
+  Eigen::Matrix3Xd w(3, 2);
+  w.col(0) << 0.01, 0.02, -0.01;
+  w.col(1) << -0.02, 0.0, 0.015;
+  Eigen::Matrix3Xd u(3, 2);
+  u.col(0) << 0, 1, 0;
+  u.col(1) << 0.6, 0, 0.8;
+  Eigen::VectorXd d(2);
+  d << 12.5, 20.0;
+  const double phi_S = 2e4, phi_T = -2e4;
+  const Eigen::MatrixXd R = reach_map(msm, q, w, u, d, phi_S, phi_T);
+  for (int a = 0; a < 2; ++a)
+    for (int j = 0; j < 2; ++j) {
+      double sum = 0;
+      for (int k = 0; k < 2; ++k) {
+        const Eigen::Vector3d r_B = d[a] * (dcm_BN(Quat(q.col(k))) * u.col(j));
+        // The better of the two signs, from the full torque (independent of the decomposition).
+        const double Tdot_plus = w.col(k).dot(msm.evaluate(r_B, phi_S, phi_T).L_T_B);
+        const double Tdot_minus = w.col(k).dot(msm.evaluate(r_B, -phi_S, phi_T).L_T_B);
+        sum += -std::min(Tdot_plus, Tdot_minus);
+      }
+      CHECK(R(a, j) == Approx(sum / 2).epsilon(1e-10));
+    }
 }

@@ -157,18 +157,8 @@ def reach_map(
     if samples < 1:
         raise ValueError(f"samples = {samples!r}: must be >= 1")
     quats, omegas = _torque_free(s, q0, w0, window_s, samples)
-    it = control_interaction(s)
-    phi_S, phi_T = float(s.phi_max_V), float(s.phi_T_V)
-    out = np.zeros((dists.size, dirs.shape[0]))
-    for q, w in zip(quats, omegas, strict=True):
-        C = dcm_BN(q)
-        u_B = dirs @ C.T  # rows: C u_N
-        for a, d in enumerate(dists):
-            for j in range(u_B.shape[0]):
-                e = it.evaluate(d * u_B[j], phi_S, phi_T)
-                fixed = w @ (phi_S * phi_S * np.asarray(e.L_SS) + phi_T * phi_T * np.asarray(e.L_TT))
-                out[a, j] += -fixed + phi_S * abs(phi_T) * abs(w @ np.asarray(e.L_ST))
-    return out / len(quats)
+    it = control_interaction(s)  # the loops are the engine's (include/touchless/reach.hpp), without the GIL
+    return np.asarray(it.reach_map(quats, omegas, dirs, dists, float(s.phi_max_V), float(s.phi_T_V)))
 
 
 def axis_authority(s: Scenario, distance_m: float, directions: int = 400) -> dict[str, Any]:
