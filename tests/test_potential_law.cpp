@@ -213,7 +213,7 @@ TEST_CASE("Hold: the slew follows the sphere to the point and stays there, fixed
   s.hold_slew_h = 3;
   const Result r = simulate(s);
   const double n = s.mean_motion_rad_s;
-  // After the slew (and the feedback's settling, bandwidth 20 n), r_N = [NH] r_H is the point.
+  // After the slew (and the feedback's settling, bandwidth 100 n), r_N = [NH] r_H is the point.
   for (Eigen::Index k = 0; k < r.size(); ++k) {
     if (r.t_s[k] < 6 * 3600) continue;
     const Eigen::Vector3d r_N = dcm_NH(n, r.t_s[k]) * r.r_H_m.row(k).transpose();

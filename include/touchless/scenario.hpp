@@ -129,7 +129,7 @@ struct Scenario {
   //! the inertially fixed point in the rotating Hill frame; none: the reference orbit X_r.
   std::optional<Eigen::Vector3d> hold_N_m;
   double hold_slew_h = 6.0;       //!< [h] duration of the slew to the hold point
-  double hold_bandwidth_n = 20.0; //!< closed-loop natural frequency of the hold feedback [multiples of n]
+  double hold_bandwidth_n = 100.0;  //!< closed-loop natural frequency of the hold feedback [multiples of n]
   double keep_out_m = 0.0;  //!< [m] smallest allowed separation, > contact (0: contact + 1.28 m, geometry.hpp)
   double hours = 240.0;
   double output_dt_s = 60.0;

@@ -37,12 +37,14 @@ GUIDANCES: dict[str, dict[str, Any]] = {
     "replan": {"replan_h": 6.0, "replan_when": "always", "replan_transfer": "impulse"},
     # The minor-axis weighted energy law on the paper's orbit.
     "axis-law": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1},
-    # Held by thrust at the direction of the largest reach, re-chosen every 8 h, with the
-    # paper's law ("hold-energy") and with the minor-axis law ("hold", docs/model.md §10.5).
+    # Held by thrust at the direction of the largest reach, re-chosen every 4 h ("hold") or 8 h,
+    # with the minor-axis law, or with the paper's law ("hold-energy"), docs/model.md §10.5.
     "hold-energy": {"replan_h": 8.0, "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75,
                     "replan_stall_ratio": 2.0},
-    "hold": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
+    "hold": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 4.0,
              "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75, "replan_stall_ratio": 2.0},
+    "hold-8h": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
+                "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75, "replan_stall_ratio": 2.0},
     # Variants for the Delta-V trade: held at 15 m; the paper's orbit until the spin is mostly
     # about the minor axis (I_d <= 2 I_min), then held.
     "hold-15": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
