@@ -166,3 +166,20 @@ def test_study_from_the_command_line(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "touchless", "study", "cone", "--out", str(tmp_path), "--seed", "1"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode != 0 and "tumbles study" in bad.stderr
+
+
+def test_a_minor_axis_spin_drains_held_at_the_reach_maximum_and_not_on_the_papers_orbit():
+    """The stall of docs/model.md §10.1 and its remedy (§10.5): from a pure spin about the
+    panel's long axis at 1 deg/s, 24 h on the paper's orbit barely move T; held at the
+    direction of the largest reach with the minor-axis law, T falls several times more."""
+    base = touchless.scenario("fig8")
+    e1 = np.linalg.eigh(np.asarray(base.mass_properties().inertia_cm_B_kg_m2))[1][:, 0]
+    s = touchless.scenario("fig8", hours=24, omega0_BN_B_rad_s=(math.radians(1.0) * e1).tolist())
+    paper = touchless.run(s, progress=False)
+    held = guidance.replanned_run(touchless.scenario(s, potential_law="minor-axis-energy"), replan_h=4, segment_h=4,
+                                  transfer="hold", approach_m=12.75, stall_ratio=2.0)
+    drop_paper = 1 - paper.T[-1] / paper.T[0]
+    drop_held = 1 - held.T[-1] / held.T[0]
+    assert drop_paper < 0.05
+    assert drop_held > 5 * drop_paper
+    assert held.min_separation_m >= s.keep_out_distance_m()
