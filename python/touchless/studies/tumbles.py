@@ -321,13 +321,26 @@ def _replanned(
 
     import warnings
 
+    import threading
+
+    rows: list[dict[str, Any] | None] = [None] * len(states)
+    lock = threading.Lock()
+
+    def save() -> None:  # every finished run, so that a long study resumes where it stopped
+        done_rows = [r for r in rows if r is not None]
+        atomic_write(table, lambda tmp: pd.DataFrame(done_rows).to_parquet(tmp))
+
+    def task(i: int) -> None:
+        row = one(states[i])
+        with lock:
+            rows[i] = row
+            save()
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # close-geometry warnings: the planner keeps keep_out_m
         with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as ex:
-            rows = list(ex.map(one, states))
-    df = pd.DataFrame(rows)
-    atomic_write(table, lambda tmp: df.to_parquet(tmp))
-    return df
+            list(ex.map(task, range(len(states))))
+    return pd.DataFrame(rows)
 
 
 def _figures(
