@@ -186,13 +186,15 @@ class DetumbleModel {
     cm_error_B_ = s.believed_cm_B_m ? Eigen::Vector3d(truth_mp.cm_B_m - *s.believed_cm_B_m)
                                     : Eigen::Vector3d::Zero();
     feedforward_is_truth_ = cm_error_B_.isZero(0.0) && same_interaction(truth_, control_) && !sensing_on();
-    principal_ = principal_moments(I_);
+    // One eigen-decomposition for the law's principal moments and axes (outside the hot path).
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> principal(I_);
+    principal_ = principal.eigenvalues();
     const MomentumEnergyLaw me{s.law_p, s.law_energy_cap > 0 ? s.law_energy_cap : std::numeric_limits<double>::infinity()};
     if (s.potential_law == "momentum-energy") {
       law_ = ScenarioLaw(ScenarioLaw::Kind::MomentumEnergy, me);
     } else if (s.potential_law == "minor-axis-energy") {
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I_);
-      law_ = ScenarioLaw(ScenarioLaw::Kind::MinorAxisEnergy, me, MinorAxisEnergyLaw{s.law_transverse_weight, es.eigenvectors()});
+      law_ = ScenarioLaw(ScenarioLaw::Kind::MinorAxisEnergy, me,
+                         MinorAxisEnergyLaw{s.law_transverse_weight, principal.eigenvectors()});
     }
     if (s.hold_N_m && s.relative_motion == RelativeMotion::Orbit) {
       hold_ = true;

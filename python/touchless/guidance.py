@@ -365,12 +365,10 @@ def plan_impulse(
 # --- The re-planned run ----------------------------------------------------------------
 
 
-def _safe_transfer(
-    s: Scenario, plan: Plan, X_prev: np.ndarray | None, r0: Any, v0: Any, q: Any, w: Any, seg_s: float
-) -> np.ndarray | None:
+def _safe_transfer(s: Scenario, plan: Plan, r0: Any, v0: Any, q: Any, w: Any, seg_s: float) -> np.ndarray | None:
     """The first of the plan and its alternatives whose transfer from (r0, v0), flown by the
     LROE feedback over the segment, keeps |r| >= keep_out_m at every output sample (10 s);
-    else X_prev (None: no safe plan). The check
+    else None (no safe plan). The check
     runs the engine with the potentials off: with the control model as the truth the
     feed-forward cancels the electrostatic acceleration, so the path is the same."""
     from .scenarios import scenario
@@ -397,7 +395,7 @@ def _safe_transfer(
         if sep >= s.keep_out_distance_m():
             plan.transfer_min_separation_m = sep
             return np.asarray(X, dtype=float)
-    return None if X_prev is None else np.asarray(X_prev, dtype=float)
+    return None
 
 
 @dataclass
@@ -559,7 +557,7 @@ def replanned_run(
             best: Plan | None = None
             for a in approaches:
                 plan = plan_orbit(s, q, w, approach_m=a, seed=seed + k)
-                X_ok = plan.X_r_m if r0 is None else _safe_transfer(s, plan, None, r0, v0, q, w, 48 * 3600.0)
+                X_ok = plan.X_r_m if r0 is None else _safe_transfer(s, plan, r0, v0, q, w, 48 * 3600.0)
                 if X_ok is not None and (best is None or plan.mean_reach_W > best.mean_reach_W):
                     plan.X_r_m = X_ok
                     best = plan

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..guidance import dynamic_inertia_ratio
 from ..scenarios import scenario
 from ..sweep.metrics import first_crossing_h
 from ..sweep.table import atomic_write
@@ -116,11 +117,7 @@ def tumble_metrics(r: Result) -> dict[str, Any]:
         axis = -axis
     for k, c in enumerate("xyz"):
         out[f"spin_axis_{c}"] = float(axis[k])
-    inertia = np.asarray(r.scenario.mass_properties().inertia_cm_B_kg_m2, dtype=float)
-    H = inertia @ w
-    two_T = float(w @ H)
-    I_min = float(np.linalg.eigvalsh(inertia)[0])
-    out["I_d_ratio"] = float(H @ H / two_T / I_min) if two_T > 0 else math.nan
+    out["I_d_ratio"] = dynamic_inertia_ratio(r.scenario, w)
     return out
 
 
