@@ -28,6 +28,7 @@ touchless_add_benchmark(bench_msm bench_msm.cpp bench_msm_inline.cpp)
 set_source_files_properties(bench_msm_inline.cpp PROPERTIES COMPILE_DEFINITIONS TOUCHLESS_NO_EXTERN_TEMPLATES)
 
 touchless_add_benchmark(bench_scenario bench_scenario.cpp)
+touchless_add_benchmark(bench_tractor bench_tractor.cpp)
 
 # Not a Google Benchmark: a preset runner that prints throughput and the integrator breakdown.
 add_executable(touchless_run_preset run_preset.cpp)

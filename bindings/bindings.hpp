@@ -15,6 +15,7 @@
 #include "touchless/fields.hpp"
 #include "touchless/mass.hpp"
 #include "touchless/scenario.hpp"
+#include "touchless/tractor.hpp"
 
 namespace touchless::python {
 
@@ -26,6 +27,7 @@ void bind_optimizer(py::module_& m);  // optimizer.cpp: OrbitOptimizerSettings, 
 void bind_scenario(py::module_& m);   // scenario.cpp: Scenario, presets (docs/model.md §7)
 void bind_simulate(py::module_& m);   // simulate.cpp: Result, simulate (docs/model.md §3-§5)
 void bind_charging(py::module_& m);   // charging.cpp: charging dynamics (docs/charging.md)
+void bind_tractor(py::module_& m);    // tractor.cpp: the electrostatic tractor (docs/tractor.md)
 
 //! A C++ enum spelled as strings in Python (and in TOML scenario files).
 template <class E, std::size_t K>
@@ -49,6 +51,9 @@ inline const auto& enum_names(ControlTiming) { return kTimingNames; }
 inline const auto& enum_names(RateSource) { return kRateNames; }
 inline const auto& enum_names(RelativeMotion) { return kMotionNames; }
 inline const auto& enum_names(TargetKind) { return kTargetNames; }
+inline constexpr EnumNames<tractor::TugLaw, 2> kTugLawNames{
+    {{tractor::TugLaw::Engine, "engine"}, {tractor::TugLaw::Reference, "reference"}}};
+inline const auto& enum_names(tractor::TugLaw) { return kTugLawNames; }
 
 //! An explicit sphere model <-> None or {name, radius_m (n), position_O_m (n x 3), provenance}
 //! (scenario.cpp); ValueError names the field and key.

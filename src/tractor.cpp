@@ -1,0 +1,418 @@
+// The electrostatic tractor run (include/touchless/tractor.hpp, docs/tractor.md §3).
+//
+// State: the target's absolute orbit (r_T_N, v_T_N) and the relative state (rho_N, rhodot_N),
+// rho = r_T - r_S, integrated together with nonlinear relative dynamics: the relative
+// acceleration is the exact difference of the two craft's accelerations, the gravity part
+// through Battin's f(q) (relative_gravity), so nothing is linearised about a reference orbit
+// that the tug moves away from (the chief's mean motion changes by 1 % over 300 km). Then
+// the servicer mass and three running integrals (the servicer's thrust Delta-V, the target's
+// electrostatic Delta-V, and the work per unit mass of every non-Keplerian force on the
+// target, for the energy check). Integrated by CVODE's Adams method (non-stiff) with
+// fixed-point iteration.
+#include "touchless/tractor.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <chrono>
+#include <exception>
+
+namespace touchless::tractor {
+
+namespace {
+constexpr double kArcsec = 4.84813681109536e-6;  // [rad]
+constexpr double kDegR = 0.017453292519943295;
+constexpr double kObliquity = 23.43929111 * kDegR;
+
+Vector3d ecliptic_to_equator(const Vector3d& e) {
+  const double c = std::cos(kObliquity), s = std::sin(kObliquity);
+  return {e.x(), c * e.y() - s * e.z(), s * e.y() + c * e.z()};
+}
+}  // namespace
+
+Vector3d sun_position_N(double mjd) {
+  const double T = (mjd - 51544.5) / 36525.0;  // Julian centuries from J2000
+  const double M = (357.5256 + 35999.049 * T) * kDegR;
+  const double lambda = (282.9400 * kDegR) + M + (6892 * std::sin(M) + 72 * std::sin(2 * M)) * kArcsec;
+  const double r = (149.619 - 2.499 * std::cos(M) - 0.021 * std::cos(2 * M)) * 1e9;
+  return ecliptic_to_equator({r * std::cos(lambda), r * std::sin(lambda), 0});
+}
+
+Vector3d moon_position_N(double mjd) {
+  const double T = (mjd - 51544.5) / 36525.0;
+  const double L0 = (218.31617 + 481267.88088 * T - 1.3972 * T) * kDegR;
+  const double l = (134.96292 + 477198.86753 * T) * kDegR;
+  const double lp = (357.52543 + 35999.04944 * T) * kDegR;
+  const double F = (93.27283 + 483202.01873 * T) * kDegR;
+  const double D = (297.85027 + 445267.11135 * T) * kDegR;
+  const double lambda =
+      L0 + (22640 * std::sin(l) + 769 * std::sin(2 * l) - 4586 * std::sin(l - 2 * D) + 2370 * std::sin(2 * D) -
+            668 * std::sin(lp) - 412 * std::sin(2 * F) - 212 * std::sin(2 * l - 2 * D) -
+            206 * std::sin(l + lp - 2 * D) + 192 * std::sin(l + 2 * D) - 165 * std::sin(lp - 2 * D) +
+            148 * std::sin(l - lp) - 125 * std::sin(D) - 110 * std::sin(l + lp) - 55 * std::sin(2 * F - 2 * D)) *
+               kArcsec;
+  const double beta =
+      (18520 * std::sin(F + lambda - L0 + (412 * std::sin(2 * F) + 541 * std::sin(lp)) * kArcsec) -
+       526 * std::sin(F - 2 * D) + 44 * std::sin(l + F - 2 * D) - 31 * std::sin(-l + F - 2 * D) -
+       25 * std::sin(-2 * l + F) - 23 * std::sin(lp + F - 2 * D) + 21 * std::sin(-l + F) +
+       11 * std::sin(-lp + F - 2 * D)) *
+      kArcsec;
+  const double r = (385000 - 20905 * std::cos(l) - 3699 * std::cos(2 * D - l) - 2956 * std::cos(2 * D) -
+                    570 * std::cos(2 * l) + 246 * std::cos(2 * l - 2 * D) - 205 * std::cos(lp - 2 * D) -
+                    171 * std::cos(l + 2 * D) - 152 * std::cos(l + lp - 2 * D)) *
+                   1e3;
+  return ecliptic_to_equator(
+      {r * std::cos(lambda) * std::cos(beta), r * std::sin(lambda) * std::cos(beta), r * std::sin(beta)});
+}
+
+TugSettings reference_scenario() {
+  TugSettings s;
+  s.name = "basilisk-reorbit";
+  s.mu_m3_s2 = kMuBasilisk_m3_s2;
+  s.k_c = 8.99e9;
+  s.law = TugLaw::Reference;
+  return s;
+}
+
+void validate(const TugSettings& s) {
+  using detail::fail;
+  using detail::require_finite;
+  using detail::require_positive;
+  require_positive("servicer_mass_kg", s.servicer_mass_kg);
+  require_positive("target_mass_kg", s.target_mass_kg);
+  require_positive("servicer_radius_m", s.servicer_radius_m);
+  require_positive("target_radius_m", s.target_radius_m);
+  require_finite("phi_S_V", s.phi_S_V);
+  require_finite("phi_T_V", s.phi_T_V);
+  if (!(s.phi_S_V * s.phi_T_V < 0))
+    throw InvalidInput("phi_T_V", detail::to_str(s.phi_T_V),
+                       "a tug needs potentials of opposite signs (phi_S_V = " + detail::to_str(s.phi_S_V) + ")");
+  require_positive("k_c", s.k_c);
+  require_positive("mu_m3_s2", s.mu_m3_s2);
+  require_positive("a0_m", s.a0_m);
+  if (!(s.e0 >= 0 && s.e0 < 1)) fail("e0", s.e0, "must be in [0, 1) (an elliptic orbit)");
+  if (!(s.a0_m * (1 - s.e0) > kREarth_m)) fail("a0_m", s.a0_m, "the servicer's periapsis is inside the Earth");
+  for (const auto& [n, v] : {std::pair<const char*, double>{"i0_deg", s.i0_deg}, {"raan0_deg", s.raan0_deg},
+                             {"argp0_deg", s.argp0_deg}, {"f0_deg", s.f0_deg}, {"epoch_mjd", s.epoch_mjd},
+                             {"theta_r_deg", s.theta_r_deg}, {"phi_r_deg", s.phi_r_deg}})
+    require_finite(n, v);
+  detail::require_finite_vec("rho0_H_m", s.rho0_H_m);
+  const double contact = s.servicer_radius_m + s.target_radius_m;
+  if (!(s.rho0_H_m.norm() > contact))
+    fail("rho0_H_m", s.rho0_H_m.norm(), "the spheres overlap at the start (radii sum " + detail::to_str(contact) + " m)");
+  require_positive("servicer_srp_area_m2", s.servicer_srp_area_m2);
+  require_positive("target_srp_area_m2", s.target_srp_area_m2);
+  if (!(s.srp_cr >= 1 && s.srp_cr <= 2)) fail("srp_cr", s.srp_cr, "must be in [1, 2]");
+  for (int i = 0; i < 3; ++i) {
+    require_positive("K_diag[" + std::to_string(i) + "]", s.K_diag[i]);
+    require_positive("P_diag[" + std::to_string(i) + "]", s.P_diag[i]);
+  }
+  require_positive("L_r_m", s.L_r_m);
+  if (!(s.keep_out_m >= 0) || !std::isfinite(s.keep_out_m)) fail("keep_out_m", s.keep_out_m, "must be finite and >= 0");
+  if (s.keep_out_m > 0 && !(s.keep_out_m > contact))
+    fail("keep_out_m", s.keep_out_m, "must exceed the radii sum " + detail::to_str(contact) + " m");
+  if (!(s.L_r_m >= keep_out_distance_m(s)))
+    fail("L_r_m", s.L_r_m, "the tug distance is inside the keep-out " + detail::to_str(keep_out_distance_m(s)) + " m");
+  if (s.law == TugLaw::Reference && !(std::abs(s.phi_r_deg) < 90))
+    fail("phi_r_deg", s.phi_r_deg, "the reference law is singular at |phi| = 90 deg");
+  if (!(s.force_limit_N > 0)) fail("force_limit_N", s.force_limit_N, "must be > 0 (inf: no limit)");
+  if (!(s.isp_s > 0)) fail("isp_s", s.isp_s, "must be > 0 (inf: no mass loss)");
+  require_positive("days", s.days);
+  if (!(s.delta_a_target_m >= 0) || !std::isfinite(s.delta_a_target_m))
+    fail("delta_a_target_m", s.delta_a_target_m, "must be finite and >= 0 (0: none)");
+  require_positive("output_step_s", s.output_step_s);
+  if (!(s.rtol >= 1e-14 && s.rtol <= 1e-3)) fail("rtol", s.rtol, "must be in [1e-14, 1e-3]");
+  if (!(s.max_step_s >= 0) || !std::isfinite(s.max_step_s)) fail("max_step_s", s.max_step_s, "must be finite and >= 0");
+}
+
+namespace {
+
+constexpr int kN = 16;  // state size
+namespace Idx {
+constexpr int rT = 0, vT = 3, rho = 6, rhod = 9, mS = 12, dvS = 13, dvT = 14, work = 15;
+}
+using State = Eigen::Matrix<double, kN, 1>;
+
+struct Model {
+  const TugSettings& s;
+  TugGains gains;
+  double t0_mjd;
+
+  explicit Model(const TugSettings& set) : s(set), t0_mjd(set.epoch_mjd) {
+    gains.K = s.K_diag.asDiagonal();
+    gains.P = s.P_diag.asDiagonal();
+    gains.L_r_m = s.L_r_m;
+    gains.theta_r_rad = s.theta_r_deg * kDegR;
+    gains.phi_r_rad = s.phi_r_deg * kDegR;
+  }
+
+  //! Everything at (t, y): accelerations, thrust, force, charges.
+  struct Eval {
+    Vector3d r_S, v_S, F_es_S, thrust, a_T, a_S_grav_free, rho_dd;
+    Vector3d a_T_pert;  // every non-Keplerian acceleration of the target
+    double q_S = 0, q_T = 0, mdot = 0;
+    TugOutput law;
+  };
+
+  //! Non-Keplerian, non-electrostatic acceleration of a craft of mass m, area A at r.
+  Vector3d perturbation(const Vector3d& r, double m, double area, const Vector3d& sun, const Vector3d& moon) const {
+    Vector3d a = Vector3d::Zero();
+    if (s.j2) a += j2_acceleration(s.mu_m3_s2, r);
+    if (s.sun) a += third_body_acceleration(kMuSun_m3_s2, sun, r);
+    if (s.moon) a += third_body_acceleration(kMuMoon_m3_s2, moon, r);
+    if (s.srp) {
+      const Vector3d d = r - sun;  // from the Sun to the craft
+      const double dn = d.norm();
+      a += sunlight(r, sun) * kSolarPressure_N_m2 * (kAU_m / dn) * (kAU_m / dn) * s.srp_cr * area / m * d / dn;
+    }
+    return a;
+  }
+
+  void eval(double t, const State& y, Eval& e) const {
+    const Vector3d r_T = y.segment<3>(Idx::rT), v_T = y.segment<3>(Idx::vT);
+    const Vector3d rho = y.segment<3>(Idx::rho), rhod = y.segment<3>(Idx::rhod);
+    const double m_S = y[Idx::mS];
+    e.r_S = r_T - rho;
+    e.v_S = v_T - rhod;
+    e.F_es_S = two_sphere_force(s.k_c, s.servicer_radius_m, s.target_radius_m, s.phi_S_V, s.phi_T_V, rho, e.q_S, e.q_T);
+    Vector3d sun = Vector3d::Zero(), moon = Vector3d::Zero();
+    const double mjd = t0_mjd + t / 86400.0;
+    if (s.sun || s.srp) sun = sun_position_N(mjd);
+    if (s.moon) moon = moon_position_N(mjd);
+    const Vector3d p_T = perturbation(r_T, s.target_mass_kg, s.target_srp_area_m2, sun, moon);
+    const Vector3d p_S = perturbation(e.r_S, m_S, s.servicer_srp_area_m2, sun, moon);
+    TugInput in;
+    in.r_S_N = e.r_S;
+    in.v_S_N = e.v_S;
+    in.r_T_N = r_T;
+    in.v_T_N = v_T;
+    in.F_es_S_N = e.F_es_S;
+    in.m_S_kg = m_S;
+    in.m_T_kg = s.target_mass_kg;
+    in.mu_m3_s2 = s.mu_m3_s2;
+    in.a_diff_N = p_T - p_S;
+    e.law = s.law == TugLaw::Reference ? et_spherical_reference(in, gains) : tug_thrust(in, gains);
+    e.thrust = e.law.thrust_N;
+    const double T = e.thrust.norm();
+    if (T > s.force_limit_N) e.thrust *= s.force_limit_N / T;
+    e.mdot = std::isfinite(s.isp_s) ? -e.thrust.norm() / (s.isp_s * kG0_m_s2) : 0.0;
+    e.a_T_pert = p_T - e.F_es_S / s.target_mass_kg;
+    const double r = r_T.norm();
+    e.a_T = -s.mu_m3_s2 * r_T / (r * r * r) + e.a_T_pert;
+    e.rho_dd = relative_gravity(s.mu_m3_s2, r_T, rho) + p_T - p_S - e.F_es_S / s.target_mass_kg -
+               (e.F_es_S + e.thrust) / m_S;
+  }
+
+  void rhs(double t, const State& y, State& f) const {
+    Eval e;
+    eval(t, y, e);
+    f.segment<3>(Idx::rT) = y.segment<3>(Idx::vT);
+    f.segment<3>(Idx::vT) = e.a_T;
+    f.segment<3>(Idx::rho) = y.segment<3>(Idx::rhod);
+    f.segment<3>(Idx::rhod) = e.rho_dd;
+    f[Idx::mS] = e.mdot;
+    f[Idx::dvS] = e.thrust.norm() / y[Idx::mS];
+    f[Idx::dvT] = e.F_es_S.norm() / s.target_mass_kg;
+    // J2 is conservative and counted in the energy; every other non-Keplerian force does work.
+    Vector3d a_work = e.a_T_pert;
+    if (s.j2) a_work -= j2_acceleration(s.mu_m3_s2, y.segment<3>(Idx::rT));
+    f[Idx::work] = y.segment<3>(Idx::vT).dot(a_work);
+  }
+
+  double energy_T(const State& y) const {
+    const Vector3d r = y.segment<3>(Idx::rT);
+    double E = 0.5 * y.segment<3>(Idx::vT).squaredNorm() - s.mu_m3_s2 / r.norm();
+    if (s.j2) E += j2_potential(s.mu_m3_s2, r);
+    return E;
+  }
+};
+
+struct UserData {
+  const Model* model;
+  long rhs_evals = 0;
+  double a0_T = 0;
+  std::exception_ptr error;
+};
+
+int cb_rhs(double t, N_Vector y, N_Vector f, void* ud) {
+  auto* u = static_cast<UserData*>(ud);
+  ++u->rhs_evals;
+  try {
+    Eigen::Map<const State> Y(N_VGetArrayPointer(y));
+    State F;
+    u->model->rhs(t, Y, F);
+    if (!F.allFinite()) return 1;  // recoverable: CVODE retries with a smaller step
+    Eigen::Map<State>(N_VGetArrayPointer(f)) = F;
+    return 0;
+  } catch (...) {
+    u->error = std::current_exception();
+    return -1;
+  }
+}
+
+int cb_root(double, N_Vector y, double* g, void* ud) {
+  auto* u = static_cast<UserData*>(ud);
+  Eigen::Map<const State> Y(N_VGetArrayPointer(y));
+  const TugSettings& s = u->model->s;
+  const double a = semimajor_axis(s.mu_m3_s2, Y.segment<3>(Idx::rT), Y.segment<3>(Idx::vT));
+  g[0] = s.delta_a_target_m > 0 ? a - u->a0_T - s.delta_a_target_m : -1.0;
+  g[1] = Y.segment<3>(Idx::rho).norm() - (s.servicer_radius_m + s.target_radius_m);
+  return 0;
+}
+
+void keep_message(int error_code, const char* module, const char* function, char* msg, void* eh_data) {
+  if (error_code < 0)
+    *static_cast<std::string*>(eh_data) =
+        std::string(module ? module : "CVODE") + " " + (function ? function : "") + ": " + (msg ? msg : "");
+}
+
+void check(int flag, const char* what) {
+  if (flag < 0) throw NumericalError(std::string("tug run: ") + what + " failed with flag " + std::to_string(flag));
+}
+
+//! RAII of the SUNDIALS objects of one run.
+struct Cvode {
+  SUNContext ctx = nullptr;
+  N_Vector y = nullptr, atol = nullptr;
+  SUNNonlinearSolver nls = nullptr;
+  void* mem = nullptr;
+  Cvode() {
+    if (SUNContext_Create(nullptr, &ctx) != 0) throw NumericalError("SUNContext_Create failed");
+  }
+  ~Cvode() {
+    if (mem) CVodeFree(&mem);
+    if (nls) SUNNonlinSolFree(nls);
+    if (y) N_VDestroy(y);
+    if (atol) N_VDestroy(atol);
+    SUNContext_Free(&ctx);
+  }
+};
+
+}  // namespace
+
+TugResult run_tug(const TugSettings& s) {
+  validate(s);
+  const auto wall0 = std::chrono::steady_clock::now();
+  Model model(s);
+  // Initial state: the servicer on its elements; the target at rho0 (Hill) with the same velocity.
+  Elements el{s.a0_m, s.e0, s.i0_deg * kDegR, s.raan0_deg * kDegR, s.argp0_deg * kDegR, s.f0_deg * kDegR};
+  Vector3d r_S, v_S;
+  elements_to_rv(s.mu_m3_s2, el, r_S, v_S);
+  const Vector3d rho0 = hill_frame(r_S, v_S).HN.transpose() * s.rho0_H_m;
+  State y0;
+  y0.segment<3>(Idx::rT) = r_S + rho0;
+  y0.segment<3>(Idx::vT) = v_S;
+  y0.segment<3>(Idx::rho) = rho0;
+  y0.segment<3>(Idx::rhod).setZero();
+  y0[Idx::mS] = s.servicer_mass_kg;
+  y0[Idx::dvS] = y0[Idx::dvT] = y0[Idx::work] = 0;
+
+  UserData ud{&model};
+  ud.a0_T = semimajor_axis(s.mu_m3_s2, y0.segment<3>(Idx::rT), y0.segment<3>(Idx::vT));
+  const double E0 = model.energy_T(y0);
+
+  TugResult res;
+  const auto& cols = tug_columns();
+  std::vector<Eigen::VectorXd> rows;
+  double min_sep = std::numeric_limits<double>::infinity(), max_sep = 0;
+  auto record = [&](double t, const State& y) {
+    Model::Eval e;
+    model.eval(t, y, e);
+    Eigen::VectorXd row(cols.size());
+    const Vector3d r_T = y.segment<3>(Idx::rT), v_T = y.segment<3>(Idx::vT);
+    double ecc, inc;
+    ecc_incl(s.mu_m3_s2, r_T, v_T, ecc, inc);
+    const double sep = y.segment<3>(Idx::rho).norm();
+    min_sep = std::min(min_sep, sep);
+    max_sep = std::max(max_sep, sep);
+    row << t, semimajor_axis(s.mu_m3_s2, r_T, v_T), ecc, inc / kDegR, semimajor_axis(s.mu_m3_s2, e.r_S, e.v_S), sep,
+        e.law.X.x(), e.law.X.y() / kDegR, e.law.X.z() / kDegR, e.thrust.norm(), e.thrust.dot(e.v_S.normalized()),
+        e.F_es_S.norm(), -e.F_es_S.dot(v_T.normalized()), y[Idx::mS], y[Idx::dvS], y[Idx::dvT], model.energy_T(y),
+        y[Idx::work], e.q_S, e.q_T;
+    rows.push_back(row);
+  };
+
+  Cvode cv;
+  cv.y = N_VNew_Serial(kN, cv.ctx);
+  cv.atol = N_VNew_Serial(kN, cv.ctx);
+  Eigen::Map<State>(N_VGetArrayPointer(cv.y)) = y0;
+  {
+    const double n0 = std::sqrt(s.mu_m3_s2 / (s.a0_m * s.a0_m * s.a0_m));
+    State scale;
+    scale.segment<3>(Idx::rT).setConstant(s.a0_m);
+    scale.segment<3>(Idx::vT).setConstant(n0 * s.a0_m);
+    scale.segment<3>(Idx::rho).setConstant(s.L_r_m);
+    scale.segment<3>(Idx::rhod).setConstant(n0 * s.L_r_m);
+    scale[Idx::mS] = s.servicer_mass_kg;
+    scale[Idx::dvS] = scale[Idx::dvT] = 1.0;
+    scale[Idx::work] = std::abs(E0);
+    Eigen::Map<State>(N_VGetArrayPointer(cv.atol)) = s.rtol * scale;
+  }
+  cv.mem = CVodeCreate(CV_ADAMS, cv.ctx);
+  if (!cv.mem) throw NumericalError("CVodeCreate failed");
+  std::string message;
+  check(CVodeSetErrHandlerFn(cv.mem, keep_message, &message), "CVodeSetErrHandlerFn");
+  check(CVodeInit(cv.mem, cb_rhs, 0.0, cv.y), "CVodeInit");
+  check(CVodeSVtolerances(cv.mem, s.rtol, cv.atol), "CVodeSVtolerances");
+  check(CVodeSetUserData(cv.mem, &ud), "CVodeSetUserData");
+  cv.nls = SUNNonlinSol_FixedPoint(cv.y, 0, cv.ctx);
+  check(CVodeSetNonlinearSolver(cv.mem, cv.nls), "CVodeSetNonlinearSolver");
+  check(CVodeSetMaxNumSteps(cv.mem, 10000000), "CVodeSetMaxNumSteps");
+  if (s.max_step_s > 0) check(CVodeSetMaxStep(cv.mem, s.max_step_s), "CVodeSetMaxStep");
+  check(CVodeRootInit(cv.mem, 2, cb_root), "CVodeRootInit");
+  int dir[2] = {1, -1};
+  check(CVodeSetRootDirection(cv.mem, dir), "CVodeSetRootDirection");
+  check(CVodeSetNoInactiveRootWarn(cv.mem), "CVodeSetNoInactiveRootWarn");
+
+  const double t_end = s.days * 86400.0;
+  check(CVodeSetStopTime(cv.mem, t_end), "CVodeSetStopTime");
+  record(0.0, y0);
+  double t = 0;
+  for (long k = 1;; ++k) {
+    const double tout = std::min(k * s.output_step_s, t_end);
+    const int flag = CVode(cv.mem, tout, cv.y, &t, CV_NORMAL);
+    Eigen::Map<const State> Y(N_VGetArrayPointer(cv.y));
+    if (flag < 0) {
+      res.status = "failed";
+      res.message = message.empty() ? "CVODE flag " + std::to_string(flag) : message;
+      if (ud.error) {
+        try {
+          std::rethrow_exception(ud.error);
+        } catch (const std::exception& ex) {
+          res.message = ex.what();
+        }
+      }
+      break;
+    }
+    record(t, Y);
+    if (flag == CV_ROOT_RETURN) {
+      int found[2] = {0, 0};
+      CVodeGetRootInfo(cv.mem, found);
+      res.status = found[1] ? "contact" : "target-reached";
+      if (found[1]) res.message = "the spheres touched at t = " + detail::to_str(t) + " s";
+      break;
+    }
+    if (t >= t_end) break;
+  }
+  long steps = 0;
+  CVodeGetNumSteps(cv.mem, &steps);
+  res.steps = steps;
+  res.rhs_evals = ud.rhs_evals;
+  res.samples.resize(Eigen::Index(rows.size()), Eigen::Index(cols.size()));
+  for (size_t i = 0; i < rows.size(); ++i) res.samples.row(Eigen::Index(i)) = rows[i].transpose();
+  const auto last = res.samples.row(res.samples.rows() - 1);
+  const auto at = [&](const char* name) { return last[tug_column(name)]; };
+  res.t_end_s = at("t_s");
+  res.delta_a_m = at("a_T_m") - ud.a0_T;
+  res.dv_S_m_s = at("dv_S_m_s");
+  res.dv_T_m_s = at("dv_T_m_s");
+  res.propellant_kg = s.servicer_mass_kg - at("m_S_kg");
+  res.min_separation_m = min_sep;
+  res.max_separation_m = max_sep;
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace touchless::tractor

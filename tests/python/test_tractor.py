@@ -1,0 +1,288 @@
+"""The electrostatic tractor (touchless.tractor, docs/tractor.md).
+
+Against the reference simulator (tests/python/reference/tractor_bsk.json, made by
+make_tractor_reference.py with bsk 2.12.1): its etSphericalControl case by case, its unit test's
+published values, and its reorbit scenario at converged steps. Against analytic results: Gauss's
+da/dt, the formation's steady thrust, the orbit energy and the work done, point-mass relative
+gravity in extended precision. And the engine law where the reference law is weak.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from touchless import tractor
+
+REF = json.loads((Path(__file__).parent / "reference" / "tractor_bsk.json").read_text())
+MU = 3.986004418e14
+
+
+def law_args(c: dict) -> dict:
+    keys = ("r_S_N", "v_S_N", "r_T_N", "v_T_N", "sigma_BN", "F_es_S_N", "m_S_kg", "m_T_kg", "mu_m3_s2",
+            "L_r_m", "theta_r_rad", "phi_r_rad")
+    d = {k: c[k] for k in keys}
+    d["K"] = np.array(c["K"])
+    d["P"] = np.array(c["P"])
+    return d
+
+
+def test_reference_file_is_from_bsk() -> None:
+    assert REF["reference"].startswith("bsk 2.12.1")
+    assert len(REF["law"]) >= 50
+
+
+@pytest.mark.parametrize("k", range(60))
+def test_reference_law_matches_bsk_case_by_case(k: int) -> None:
+    c = REF["law"][k]
+    out = tractor.et_spherical_reference(**law_args(c))
+    for key, ref in (("thrust_N", c["thrust_N"]), ("thrust_B", c["thrust_B"])):
+        ref = np.array(ref)
+        assert np.linalg.norm(out[key] - ref) <= 1e-9 * np.linalg.norm(ref), key
+
+
+def test_reference_law_reproduces_the_unit_test_values() -> None:
+    c = REF["unit_test"]
+    out = tractor.et_spherical_reference(**law_args(c))
+    # The published values were made elsewhere; the module itself misses them by ~1.2e-12 N.
+    assert np.max(np.abs(out["thrust_N"] - c["expected_N"])) < 3e-12
+    assert np.max(np.abs(out["thrust_B"] - c["expected_B"])) < 3e-12
+    assert np.linalg.norm(out["thrust_N"] - c["thrust_N"]) <= 1e-12 * np.linalg.norm(c["thrust_N"])
+
+
+def test_engine_law_agrees_with_the_reference_where_the_reference_is_exact() -> None:
+    # Circular orbit, the target on the reference point at rest in the Hill frame: the CW model
+    # of the reference law is then exact to O(L/r), and both laws give the same thrust.
+    c = dict(REF["unit_test"])
+    r = np.array(c["r_S_N"])
+    v = np.array(c["v_S_N"])
+    H = hill(r, v)
+    rho_H = np.array([0.0, -30.0, 0.0])
+    w = np.cross(r, v) / r.dot(r)
+    rho = H.T @ rho_H
+    c.update(r_T_N=list(r + rho), v_T_N=list(v + np.cross(w, rho)))
+    ref = tractor.et_spherical_reference(**law_args(c))["thrust_N"]
+    eng = tractor.tug_thrust(**law_args(c))["thrust_N"]
+    assert np.linalg.norm(eng - ref) <= 1e-5 * np.linalg.norm(ref)
+
+
+def hill(r: np.ndarray, v: np.ndarray) -> np.ndarray:
+    x = r / np.linalg.norm(r)
+    z = np.cross(r, v)
+    z /= np.linalg.norm(z)
+    return np.array([x, np.cross(z, x), z])
+
+
+def state_at(theta_deg: float, phi_deg: float, L: float = 30.0, rate_H=(0.0, 0.0, 0.0)) -> dict:
+    c = dict(REF["unit_test"])
+    r = np.array(c["r_S_N"])
+    v = np.array(c["v_S_N"])
+    H = hill(r, v)
+    th, ph = math.radians(theta_deg), math.radians(phi_deg)
+    rho_H = L * np.array([math.cos(ph) * math.sin(th), -math.cos(ph) * math.cos(th), -math.sin(ph)])
+    w = np.cross(r, v) / r.dot(r)
+    rho = H.T @ rho_H
+    c.update(r_T_N=list(r + rho), v_T_N=list(v + np.cross(w, rho) + H.T @ np.array(rate_H)),
+             F_es_S_N=[0.0, 0.0, 0.0])
+    return c
+
+
+def test_engine_law_takes_the_short_way_across_180_deg() -> None:
+    c = state_at(-175.0, 0.0)
+    c["theta_r_rad"] = math.radians(170.0)
+    ref = np.linalg.norm(tractor.et_spherical_reference(**law_args(c))["thrust_N"])
+    eng = np.linalg.norm(tractor.tug_thrust(**law_args(c))["thrust_N"])
+    # The same 15 deg error measured the short way, with theta_r = -10 deg at theta = 5 deg:
+    c2 = state_at(5.0, 0.0)
+    c2["theta_r_rad"] = math.radians(-10.0)
+    ref_short = np.linalg.norm(tractor.et_spherical_reference(**law_args(c2))["thrust_N"])
+    assert ref > 10 * eng  # the reference winds 345 deg the long way
+    assert eng == pytest.approx(ref_short, rel=0.2)
+
+
+def test_engine_law_is_regular_at_the_poles() -> None:
+    rate = (1e-3, 2e-3, 0.0)
+    near = [np.linalg.norm(tractor.tug_thrust(**law_args(state_at(0.0, p, rate_H=rate)))["thrust_N"])
+            for p in (89.0, 89.99, 89.9999, 90.0)]
+    assert all(np.isfinite(near))
+    assert max(near) <= 1.05 * min(near)
+    ref = [np.linalg.norm(tractor.et_spherical_reference(**law_args(state_at(0.0, p, rate_H=rate)))["thrust_N"])
+           for p in (89.0, 89.99, 89.9999)]
+    assert ref[2] > 100 * ref[0]  # the reference grows as 1/cos(phi)
+
+
+@pytest.mark.parametrize(
+    ("K", "why"),
+    [(np.zeros((3, 3)), "positive definite"), (np.diag([4e-7, 4e-7, 0.0]), "positive definite"),
+     (np.array([[4e-7, 1e-7, 0], [0, 4e-7, 0], [0, 0, 4e-7]]), "symmetric")],
+)
+def test_engine_law_refuses_gains_the_reference_accepts(K: np.ndarray, why: str) -> None:
+    c = law_args(REF["unit_test"])
+    c["K"] = K
+    assert np.all(np.isfinite(tractor.et_spherical_reference(**c)["thrust_N"]))
+    with pytest.raises(ValueError, match=f"^K = .*{why}"):
+        tractor.tug_thrust(**c)
+
+
+def test_engine_law_refuses_bad_states() -> None:
+    c = law_args(REF["unit_test"])
+    with pytest.raises(ValueError, match="^mu_m3_s2"):
+        tractor.tug_thrust(**{**c, "mu_m3_s2": 0.0})
+    with pytest.raises(ValueError, match="bound orbit"):
+        tractor.tug_thrust(**{**c, "v_S_N": list(np.array(c["v_S_N"]) * 1.5)})
+    with pytest.raises(ValueError, match="coincide"):
+        tractor.tug_thrust(**{**c, "r_T_N": c["r_S_N"]})
+    with pytest.raises(ValueError, match="^servicer_mass_kg"):
+        tractor.tug_thrust(**{**c, "m_S_kg": -1.0})
+    # The reference form gives NaN for coincident craft: the reason the engine checks.
+    assert not np.all(np.isfinite(tractor.et_spherical_reference(**{**c, "r_T_N": c["r_S_N"]})["thrust_N"]))
+
+
+def test_relative_gravity_against_extended_precision() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        r = rng.normal(size=3)
+        r *= rng.uniform(7e6, 4.3e7) / np.linalg.norm(r)
+        rho = rng.normal(size=3) * rng.uniform(1, 100)
+        rl = r.astype(np.longdouble)
+        sl = rl - rho.astype(np.longdouble)
+        mu = np.longdouble(MU)
+        direct = -mu * (rl / np.sqrt(rl @ rl) ** 3 - sl / np.sqrt(sl @ sl) ** 3)
+        got = tractor._core.relative_gravity(MU, r, rho)
+        assert np.max(np.abs(got - direct.astype(float))) <= 1e-11 * np.linalg.norm(direct.astype(float))
+
+
+@pytest.mark.parametrize("orbit", [1, 5])
+def test_reorbit_matches_bsk_at_converged_steps(orbit: int) -> None:
+    runs = {r["dt_s"]: r for r in REF["reorbit"]}
+    fine, finer = runs[3.0]["marks"][orbit - 1], runs[1.0]["marks"][orbit - 1]
+    # bsk itself is converged at these steps (its 300 s default is not: it applies each
+    # thrust one step late).
+    assert abs(fine["delta_a_m"] - finer["delta_a_m"]) < 1e-3 * finer["delta_a_m"]
+    for law in ("reference", "engine"):
+        r = tractor.run("reference", law=law, days=finer["t_s"] / 86400.0)
+        assert r.status == "completed"
+        assert r.t_end_s == pytest.approx(finer["t_s"], abs=1e-6)
+        assert r.delta_a_m == pytest.approx(finer["delta_a_m"], rel=5e-3), law
+        if orbit == 5:
+            assert abs(r["separation_m"][-1] - finer["separation_m"]) < 0.01
+            assert abs(r["separation_m"][-1] - 30.0) < 0.01
+
+
+@pytest.fixture(scope="module")
+def steady() -> tractor.TugResult:
+    return tractor.run(days=6.0, output_step_s=300.0)
+
+
+def test_gauss_rate_and_steady_thrust(steady: tractor.TugResult) -> None:
+    s = steady.series
+    late = s["t_s"] > 3 * 86400  # transient settled (time constant ~ 1/(zeta w_n) ~ 30 min)
+    t, a = s["t_s"][late], s["a_T_m"][late]
+    rate = np.polyfit(t, a, 1)[0]
+    F_t = float(np.mean(s["F_es_t_N"][late]))
+    gauss = tractor.gauss_rate_m_s(F_t, 2000.0, float(np.mean(a)))
+    assert rate == pytest.approx(gauss, rel=0.01)
+    hold = tractor.steady_thrust_N(float(np.mean(s["F_es_N"][late])), 500.0, 2000.0)
+    assert float(np.mean(s["thrust_N"][late])) == pytest.approx(hold, rel=0.01)
+    assert np.max(np.abs(s["separation_m"][late] - 30.0)) < 1e-3
+
+
+def test_delta_v_and_propellant_bookkeeping() -> None:
+    r = tractor.run(days=2.0, isp_s=3000.0)
+    s = r.series
+    # Rocket equation: m0/m = exp(dV / (Isp g0)).
+    assert s["m_S_kg"][0] / s["m_S_kg"][-1] == pytest.approx(math.exp(r.dv_S_m_s / (3000.0 * 9.80665)), rel=1e-9)
+    assert r.propellant_kg == pytest.approx(s["m_S_kg"][0] - s["m_S_kg"][-1], rel=1e-12)
+    # Servicer Delta-V ~ (1 + m_T/m_S) x the target's, both dominated by the steady pull.
+    assert r.dv_S_m_s == pytest.approx((1 + 2000 / 500) * r.dv_T_m_s, rel=0.05)
+
+
+def test_orbit_energy_holds_without_forces() -> None:
+    # Potentials +-1 V: the attraction is ~3e-12 N, and the work column shows how little it does.
+    r = tractor.run(days=100.0, phi_S_V=1.0, phi_T_V=-1.0, output_step_s=86400.0, rtol=1e-12)
+    E = r["energy_T_J_kg"]
+    assert np.max(np.abs(r["work_T_J_kg"])) < 1e-10 * abs(E[0])
+    assert np.max(np.abs(E - E[0])) < 1e-10 * abs(E[0])
+
+
+@pytest.mark.parametrize(("rtol", "bound"), [(1e-11, 1e-5), (1e-12, 1e-7)])
+def test_work_equals_energy_change_with_every_force(rtol: float, bound: float) -> None:
+    # The mismatch is the integrator's error on the absolute orbit (|r| ~ 4e7 m): ~0.03 J/kg
+    # over 20 days at the default rtol (a 0.2 m error in a), 1e-5 J/kg at 1e-12.
+    r = tractor.run(days=20.0, j2=True, sun=True, moon=True, srp=True, output_step_s=3600.0, rtol=rtol)
+    E, W = r["energy_T_J_kg"], r["work_T_J_kg"]
+    assert np.max(np.abs(W)) > 1e3  # the forces did measurable work
+    assert np.max(np.abs((E - E[0]) - W)) < bound * np.max(np.abs(W))
+
+
+def test_eccentric_orbit_engine_law_holds_where_reference_drifts() -> None:
+    common = dict(days=2.0, e0=0.3, a0_m=30000e3, output_step_s=300.0)
+    eng = tractor.run(**common)
+    ref = tractor.run(law="reference", **common)
+    late = eng["t_s"] > 86400
+    err_eng = np.max(np.abs(eng["separation_m"][late] - 30.0))
+    err_ref = np.max(np.abs(ref["separation_m"][late] - 30.0))
+    assert err_eng < 1e-3
+    assert err_ref > 10 * err_eng
+
+
+def test_reorbit_300_km_ends_at_the_target() -> None:
+    r = tractor.run(delta_a_target_m=300e3, days=200.0, output_step_s=3600.0)
+    assert r.status == "target-reached"
+    assert r.delta_a_m == pytest.approx(300e3, rel=1e-6)
+    assert 50 < r.t_end_s / 86400 < 150
+    # The target's Delta-V for a circular rise: n da/2 integrated, ~10.9 m/s for 300 km.
+    a0, a1 = 42164e3, 42164e3 + 300e3
+    dv_ideal = math.sqrt(MU / a0) - math.sqrt(MU / a1)
+    assert r.dv_T_m_s == pytest.approx(dv_ideal, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [({"phi_T_V": 25e3}, "phi_T_V"), ({"L_r_m": 9.0}, "L_r_m"), ({"K_diag": [4e-7, 0.0, 4e-7]}, r"K_diag\[1\]"),
+     ({"P_diag": [-1.0, 1e-3, 1e-3]}, r"P_diag\[0\]"), ({"e0": 1.0}, "e0"), ({"servicer_mass_kg": 0.0}, "servicer_mass_kg"),
+     ({"rho0_H_m": [0.0, -5.0, 0.0]}, "rho0_H_m"), ({"isp_s": 0.0}, "isp_s"), ({"force_limit_N": -1.0}, "force_limit_N"),
+     ({"keep_out_m": 5.0}, "keep_out_m"), ({"unknown": 1}, "unknown")],
+)
+def test_bad_settings_name_the_field(kw: dict, field: str) -> None:
+    with pytest.raises(ValueError, match=f"^{field}"):
+        tractor.run(**kw)
+
+
+def test_thrust_limit_is_respected() -> None:
+    # Above the steady 2.67 mN but below the approach's peak: saturated, then settled.
+    r = tractor.run(days=1.0, force_limit_N=3e-3, output_step_s=60.0)
+    assert np.max(r["thrust_N"]) <= 3e-3 * (1 + 1e-12)
+    assert np.sum(r["thrust_N"] > 3e-3 * (1 - 1e-9)) >= 2
+    assert r.status == "completed"
+    assert abs(r["separation_m"][-1] - 30.0) < 1e-3
+    # Below the steady thrust the servicer cannot hold the pair apart: they touch.
+    weak = tractor.run(days=1.0, force_limit_N=2e-3)
+    assert weak.status == "contact" and "touched" in weak.message
+
+
+def test_ephemerides_are_plausible() -> None:
+    for mjd in np.linspace(60000, 60365, 13):
+        s = np.linalg.norm(tractor._core.sun_position_N(mjd)) / 1.495978707e11
+        m = np.linalg.norm(tractor._core.moon_position_N(mjd)) / 1e3
+        assert 0.982 < s < 1.018
+        assert 355e3 < m < 408e3
+    # March equinox 2025 (20 March 09:01 UTC, MJD 60754.376): the Sun on the equinox of date, which
+    # precession (50.29"/yr over 25.2 yr) puts 0.35 deg west of the J2000 equinox of this frame.
+    u = tractor._core.sun_position_N(60754.376)
+    assert math.degrees(math.atan2(u[1], u[0])) == pytest.approx(-50.29 * 25.22 / 3600, abs=0.1)
+    assert abs(u[2]) / np.linalg.norm(u) < 4e-3  # sin(23.4 deg) sin(0.35 deg) off the equator
+
+
+def test_toml_settings(tmp_path: Path) -> None:
+    p = tmp_path / "tug.toml"
+    p.write_text('[tug]\nbase = "reference"\nname = "t"\nL_r_m = 25.0\ndays = 0.5\n')
+    s = tractor.load_settings(p)
+    assert s.L_r_m == 25.0 and s.law == "reference" and s.mu_m3_s2 == 3.98600436e14
+    p.write_text("[tug]\nL_r_m = -1.0\n")
+    with pytest.raises(ValueError, match="tug.toml: L_r_m"):
+        tractor.load_settings(p)
