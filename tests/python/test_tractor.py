@@ -286,3 +286,19 @@ def test_toml_settings(tmp_path: Path) -> None:
     p.write_text("[tug]\nL_r_m = -1.0\n")
     with pytest.raises(ValueError, match="tug.toml: L_r_m"):
         tractor.load_settings(p)
+
+
+def test_study_tractor_small_grid(tmp_path: Path) -> None:
+    from touchless.studies import STUDIES
+
+    s = STUDIES["tractor"](tmp_path, separations_m=(20.0, 30.0), potentials_V=(25e3,), target_masses_kg=(2000.0,),
+                           delta_a_m=20e3, progress=False)
+    assert s["all_reached"] and s["runs"] == 4
+    assert (tmp_path / "tractor.parquet").exists() and (tmp_path / "tractor_days.png").exists()
+    # Closer is faster: the pull grows roughly as 1/L^2 (more with the mutual capacitance).
+    import pandas as pd
+
+    df = pd.read_parquet(tmp_path / "tractor.parquet")
+    g = df[df["case"] == "grid"].set_index("L_r_m")
+    assert g.loc[20.0, "days"] < (20 / 30) ** 2 * g.loc[30.0, "days"]
+    assert s["dv_T_over_ideal"] == pytest.approx(1.0, rel=0.01)

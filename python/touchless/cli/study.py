@@ -9,7 +9,7 @@ from typing import Any
 from ._common import EXIT_USAGE, add_progress_flags, err, guarded, progress_of
 
 #: The studies' names (the functions are imported when a study runs).
-STUDY_NAMES = ("cone", "cm-error", "levels", "scaling", "fidelity", "charging", "tumbles")
+STUDY_NAMES = ("cone", "cm-error", "levels", "scaling", "fidelity", "charging", "tumbles", "tractor")
 
 
 _FULL_SIZE = """\
@@ -34,6 +34,9 @@ studies (defaults take ~1 min each on 2 cores; full sizes in brackets):
             guidance (--guidances paper,axis-law,hold; also paper-hysteresis, vp, replan, hold-15,
             hold-stall); success at T/T0 <= 1e-2 / 1e-3 with Wilson intervals, Delta-V, final spin axes
                                                       default --n 20 --hours 240  [--n 200 --hours 240]
+  tractor   300 km reorbits by the electrostatic tractor: tug distance 12.5-30 m x potentials 10-30 kV x
+            target mass 1,000-3,000 kg (ideal potentials), and the reference point with J2, Sun, Moon
+            and SRP (docs/tractor.md)                  ~15 s
 Each writes DIR/<study>.parquet (rerun to resume), DIR/<study>*.png and DIR/<study>_summary.json.
 """
 
@@ -95,7 +98,7 @@ def register(sub: Any) -> None:
 
     p = sub.add_parser(
         "study",
-        help="studies beyond the paper (cone, cm-error, levels, scaling, fidelity, charging, tumbles) with tables and figures",
+        help="studies beyond the paper (cone, cm-error, levels, scaling, fidelity, charging, tumbles, tractor) with tables and figures",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=_FULL_SIZE,
     )

@@ -18,6 +18,8 @@
 - :func:`tumbles` - the tumble Monte Carlo: N seeded random tumbles (rate direction and
   attitude uniform) with each guidance (the paper's, with hysteresis, the V_p law, the
   re-planned orbit), success fractions with Wilson intervals (docs/model.md §10).
+- :func:`tractor` - 300 km reorbits by the electrostatic tractor over tug distance, potentials
+  and target mass, and at the reference point with every perturbation (docs/tractor.md §5).
 - :func:`fidelity` - MSM models against a boundary-element field truth, fitted models, and the
   detumble with a field-fitted truth (needs the ``fields`` extra; docs/fields.md).
 
@@ -44,6 +46,7 @@ from .cone import cone
 from .fidelity import fidelity
 from .levels import levels
 from .scaling import scaling
+from .tractor import tractor
 from .tumbles import tumbles
 
 if TYPE_CHECKING:
@@ -62,6 +65,7 @@ __all__ = [
     "quat_BN_aligning",
     "scaling",
     "table",
+    "tractor",
     "tumbles",
 ]
 
@@ -73,6 +77,7 @@ STUDIES: dict[str, Callable[..., dict[str, Any]]] = {
     "fidelity": fidelity,
     "charging": charging,
     "tumbles": tumbles,
+    "tractor": tractor,
 }
 
 

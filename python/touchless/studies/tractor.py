@@ -1,0 +1,135 @@
+"""The electrostatic tractor study (docs/tractor.md §5): how long a reorbit takes, and at what cost.
+
+A grid of 300 km reorbits with the ideal (fixed, opposite-sign) potentials:
+- tug distance L_r (12.5-30 m), potentials +-|phi| (10-30 kV) and target mass (1,000-3,000 kg);
+- then, at the reference point, the same rise with every perturbation on (J2, Sun, Moon, SRP).
+
+Each run is a :func:`touchless.tractor.run` (about 1 s for 118 days); runs go on threads (the
+engine releases the GIL). Writes DIR/tractor.parquet, DIR/tractor_days.png and
+DIR/tractor_summary.json.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import tractor as tr
+from ..sweep.table import atomic_write
+from ._common import _save, finish
+
+_DEFAULT_L = (12.5, 15.0, 20.0, 25.0, 30.0)
+_DEFAULT_PHI = (10e3, 20e3, 30e3)
+_DEFAULT_MASS = (1000.0, 2000.0, 3000.0)
+
+
+def _one(case: dict[str, Any]) -> dict[str, Any]:
+    kw = {k: v for k, v in case.items() if k != "case"}
+    r = tr.run(**kw)
+    s = r.series
+    return {
+        **case,
+        "status": r.status,
+        "days": r.t_end_s / 86400.0,
+        "delta_a_km": r.delta_a_m / 1e3,
+        "rate_km_day": r.delta_a_m / 1e3 / (r.t_end_s / 86400.0),
+        "dv_S_m_s": r.dv_S_m_s,
+        "dv_T_m_s": r.dv_T_m_s,
+        "propellant_kg": r.propellant_kg,
+        "thrust_mean_mN": float(np.mean(s["thrust_N"]) * 1e3),
+        "F_es_mean_mN": float(np.mean(s["F_es_N"]) * 1e3),
+        "separation_min_m": r.min_separation_m,
+        "separation_max_m": r.max_separation_m,
+        "wall_s": r.wall_s,
+    }
+
+
+def tractor(
+    out: str | os.PathLike[str],
+    *,
+    separations_m: tuple[float, ...] = _DEFAULT_L,
+    potentials_V: tuple[float, ...] = _DEFAULT_PHI,
+    target_masses_kg: tuple[float, ...] = _DEFAULT_MASS,
+    delta_a_m: float = 300e3,
+    isp_s: float = 3000.0,
+    workers: int | None = None,
+    progress: bool | str = True,
+    **_: Any,
+) -> dict[str, Any]:
+    """Runs the grid; returns the summary (also written to DIR/tractor_summary.json)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    outdir = Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    base = dict(delta_a_target_m=delta_a_m, days=2000.0, output_step_s=3600.0, isp_s=isp_s)
+    cases: list[dict[str, Any]] = []
+    for L, phi, m in itertools.product(separations_m, potentials_V, target_masses_kg):
+        cases.append(dict(case="grid", L_r_m=L, phi_S_V=phi, phi_T_V=-phi, target_mass_kg=m, **base))
+    ref_point = dict(L_r_m=30.0, phi_S_V=25e3, phi_T_V=-25e3, target_mass_kg=2000.0, **base)
+    cases.append(dict(case="reference point", **ref_point))
+    cases.append(dict(case="reference point, J2 + Sun + Moon + SRP", j2=True, sun=True, moon=True, srp=True,
+                      **ref_point))
+    n_workers = workers or os.cpu_count() or 1
+    rows: list[dict[str, Any]] = []
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(cases), desc="tractor", unit="run")
+    with ThreadPoolExecutor(max_workers=n_workers) as pool:
+        for row in pool.map(_one, cases):
+            rows.append(row)
+            if bar is not None:
+                bar.update()
+    if bar is not None:
+        bar.close()
+    df = pd.DataFrame(rows)
+    table = outdir / "tractor.parquet"
+    atomic_write(table, lambda tmp: df.to_parquet(tmp))
+
+    grid = df[df["case"] == "grid"]
+    fig, axes = plt.subplots(1, len(target_masses_kg), figsize=(4.2 * len(target_masses_kg), 3.6), sharey=True)
+    axes = np.atleast_1d(axes)
+    for ax, m in zip(axes, target_masses_kg, strict=True):
+        for phi in potentials_V:
+            g = grid[(grid["target_mass_kg"] == m) & (grid["phi_S_V"] == phi)].sort_values("L_r_m")
+            ax.plot(g["L_r_m"], g["days"], "o-", label=f"±{phi / 1e3:.0f} kV")
+        ax.set_title(f"target {m:.0f} kg")
+        ax.set_xlabel("tug distance L_r [m]")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel(f"days to raise the target {delta_a_m / 1e3:.0f} km")
+    axes[0].legend()
+    fig.tight_layout()
+    figs = [_save(fig, outdir / "tractor_days.png")]
+    plt.close(fig)
+
+    def row_of(case: str) -> dict[str, Any]:
+        r = df[df["case"] == case].iloc[0]
+        return {k: (float(r[k]) if isinstance(r[k], (int, float, np.floating)) else r[k])
+                for k in ("status", "days", "dv_S_m_s", "dv_T_m_s", "propellant_kg", "thrust_mean_mN")}
+
+    summary: dict[str, Any] = {
+        "study": "tractor",
+        "delta_a_km": delta_a_m / 1e3,
+        "isp_s": isp_s,
+        "runs": len(df),
+        "all_reached": bool((df["status"] == "target-reached").all()),
+        "days_range": [float(grid["days"].min()), float(grid["days"].max())],
+        "reference_point": row_of("reference point"),
+        "reference_point_perturbed": row_of("reference point, J2 + Sun + Moon + SRP"),
+        "dv_T_over_ideal": float(grid["dv_T_m_s"].median()
+                                 / (np.sqrt(3.986004418e14 / 42164e3) - np.sqrt(3.986004418e14 / (42164e3 + delta_a_m)))),
+        "wall_s_total": float(df["wall_s"].sum()),
+        "wall_s_max": float(df["wall_s"].max()),
+    }
+    return finish(outdir, "tractor", summary, figs, table)
