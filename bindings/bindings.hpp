@@ -54,6 +54,12 @@ inline const auto& enum_names(TargetKind) { return kTargetNames; }
 inline constexpr EnumNames<tractor::TugLaw, 2> kTugLawNames{
     {{tractor::TugLaw::Engine, "engine"}, {tractor::TugLaw::Reference, "reference"}}};
 inline const auto& enum_names(tractor::TugLaw) { return kTugLawNames; }
+inline constexpr EnumNames<tractor::TugTarget, 2> kTugTargetNames{
+    {{tractor::TugTarget::Sphere, "sphere"}, {tractor::TugTarget::BoxAndPanel, "box-and-panel"}}};
+inline const auto& enum_names(tractor::TugTarget) { return kTugTargetNames; }
+inline constexpr EnumNames<tractor::TugPotential, 2> kTugPotentialNames{
+    {{tractor::TugPotential::Fixed, "fixed"}, {tractor::TugPotential::Detumble, "detumble"}}};
+inline const auto& enum_names(tractor::TugPotential) { return kTugPotentialNames; }
 
 //! An explicit sphere model <-> None or {name, radius_m (n), position_O_m (n x 3), provenance}
 //! (scenario.cpp); ValueError names the field and key.

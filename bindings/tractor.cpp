@@ -81,6 +81,7 @@ void bind_tractor(py::module_& m) {
         d["propellant_kg"] = r.propellant_kg;
         d["min_separation_m"] = r.min_separation_m;
         d["max_separation_m"] = r.max_separation_m;
+        d["T_rot_ratio"] = r.T_rot_ratio;
         d["steps"] = r.steps;
         d["rhs_evals"] = r.rhs_evals;
         d["wall_s"] = r.wall_s;

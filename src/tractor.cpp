@@ -11,6 +11,10 @@
 // fixed-point iteration.
 #include "touchless/tractor.hpp"
 
+#include "touchless/attitude.hpp"
+#include "touchless/mass.hpp"
+#include "touchless/msm.hpp"
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -76,6 +80,14 @@ TugSettings reference_scenario() {
   return s;
 }
 
+double target_bound_m(const TugSettings& s) {
+  if (s.target_model == TugTarget::Sphere) return s.target_radius_m;
+  const SphereSet<3> m = msm_model<3>(box_and_panel().cm_B_m);
+  double R = 0;
+  for (Eigen::Index i = 0; i < 3; ++i) R = std::max(R, m.r_B().col(i).norm() + m.radius()[i]);
+  return R;
+}
+
 void validate(const TugSettings& s) {
   using detail::fail;
   using detail::require_finite;
@@ -99,7 +111,7 @@ void validate(const TugSettings& s) {
                              {"theta_r_deg", s.theta_r_deg}, {"phi_r_deg", s.phi_r_deg}})
     require_finite(n, v);
   detail::require_finite_vec("rho0_H_m", s.rho0_H_m);
-  const double contact = s.servicer_radius_m + s.target_radius_m;
+  const double contact = s.servicer_radius_m + target_bound_m(s);
   if (!(s.rho0_H_m.norm() > contact))
     fail("rho0_H_m", s.rho0_H_m.norm(), "the spheres overlap at the start (radii sum " + detail::to_str(contact) + " m)");
   require_positive("servicer_srp_area_m2", s.servicer_srp_area_m2);
@@ -119,6 +131,25 @@ void validate(const TugSettings& s) {
     fail("phi_r_deg", s.phi_r_deg, "the reference law is singular at |phi| = 90 deg");
   if (!(s.force_limit_N > 0)) fail("force_limit_N", s.force_limit_N, "must be > 0 (inf: no limit)");
   if (!(s.isp_s > 0)) fail("isp_s", s.isp_s, "must be > 0 (inf: no mass loss)");
+  detail::require_finite_vec("omega0_B_deg_s", s.omega0_B_deg_s);
+  detail::require_finite_vec("sigma0_BN", s.sigma0_BN);
+  if (!(s.detumble_depth >= 0 && s.detumble_depth <= 1)) fail("detumble_depth", s.detumble_depth, "must be in [0, 1]");
+  if (!(s.detumble_layer > 0 && s.detumble_layer <= 1)) fail("detumble_layer", s.detumble_layer, "must be in (0, 1]");
+  if (!(s.detumble_ratio_target >= 0 && s.detumble_ratio_target < 1))
+    fail("detumble_ratio_target", s.detumble_ratio_target, "must be in [0, 1) (0: none)");
+  if (s.target_model == TugTarget::Sphere) {
+    if (s.potential_law == TugPotential::Detumble)
+      throw InvalidInput("potential_law", "detumble", "a sphere target feels no torque: use target_model = 'box-and-panel'");
+    if (s.omega0_B_deg_s.norm() > 0)
+      fail("omega0_B_deg_s", s.omega0_B_deg_s.norm(), "a sphere target has no attitude: use target_model = 'box-and-panel'");
+  } else {
+    const double m = box_and_panel().mass_kg;
+    if (s.target_mass_kg != m)
+      fail("target_mass_kg", s.target_mass_kg,
+           "the box-and-panel target's mass is " + detail::to_str(m) + " kg (set it, or use target_model = 'sphere')");
+    if (s.detumble_ratio_target > 0 && !(s.omega0_B_deg_s.norm() > 0))
+      fail("detumble_ratio_target", s.detumble_ratio_target, "the target does not tumble (omega0_B_deg_s = 0)");
+  }
   require_positive("days", s.days);
   if (!(s.delta_a_target_m >= 0) || !std::isfinite(s.delta_a_target_m))
     fail("delta_a_target_m", s.delta_a_target_m, "must be finite and >= 0 (0: none)");
@@ -129,9 +160,9 @@ void validate(const TugSettings& s) {
 
 namespace {
 
-constexpr int kN = 16;  // state size
+constexpr int kN = 23;  // state size
 namespace Idx {
-constexpr int rT = 0, vT = 3, rho = 6, rhod = 9, mS = 12, dvS = 13, dvT = 14, work = 15;
+constexpr int rT = 0, vT = 3, rho = 6, rhod = 9, mS = 12, dvS = 13, dvT = 14, work = 15, quat = 16, omega = 20;
 }
 using State = Eigen::Matrix<double, kN, 1>;
 
@@ -140,7 +171,20 @@ struct Model {
   TugGains gains;
   double t0_mjd;
 
+  bool body = false;  // box-and-panel: MSM torque and attitude integrated
+  MsmInteraction<3, 1> msm;
+  Matrix3d I = Matrix3d::Identity(), I_inv = Matrix3d::Identity();
+
   explicit Model(const TugSettings& set) : s(set), t0_mjd(set.epoch_mjd) {
+    if (s.target_model == TugTarget::BoxAndPanel) {
+      body = true;
+      const MassProperties mp = box_and_panel();
+      I = mp.inertia_cm_B;
+      I_inv = I.inverse();
+      msm = MsmInteraction<3, 1>(msm_model<3>(mp.cm_B_m),
+                                 SphereSet<1>(VectorN<1>::Constant(s.servicer_radius_m), Positions<1>::Zero(), "servicer"),
+                                 s.k_c);
+    }
     gains.K = s.K_diag.asDiagonal();
     gains.P = s.P_diag.asDiagonal();
     gains.L_r_m = s.L_r_m;
@@ -152,9 +196,22 @@ struct Model {
   struct Eval {
     Vector3d r_S, v_S, F_es_S, thrust, a_T, a_S_grav_free, rho_dd;
     Vector3d a_T_pert;  // every non-Keplerian acceleration of the target
-    double q_S = 0, q_T = 0, mdot = 0;
+    double q_S = 0, q_T = 0, mdot = 0, phi_T = 0;
+    Vector3d L_T_B = Vector3d::Zero();  // [N m] torque on the target about its CM
     TugOutput law;
   };
+
+  //! The target potential of the detumble law: its magnitude in [(1 - depth), 1] |phi_T_V|
+  //! (sign kept), pushed by a smooth switch toward the end that lowers d(T_rot)/dt =
+  //! omega . L, L = phi_S^2 L_SS + phi_S phi_T L_ST + phi_T^2 L_TT (docs/tractor.md §2.3).
+  double detumble_potential(const Vector3d& w, const Vector3d& L_ST, const Vector3d& L_TT) const {
+    const double phi_max = std::abs(s.phi_T_V), sgn = s.phi_T_V < 0 ? -1.0 : 1.0;
+    const double mid = sgn * phi_max * (1 - 0.5 * s.detumble_depth), half = 0.5 * phi_max * s.detumble_depth;
+    const double slope = s.phi_S_V * w.dot(L_ST) + 2 * mid * w.dot(L_TT);  // d(omega . L)/d(phi_T) at mid
+    const double scale = w.norm() * (std::abs(s.phi_S_V) * L_ST.norm() + 2 * std::abs(mid) * L_TT.norm());
+    if (!(scale > 0)) return mid;
+    return mid - half * std::tanh(slope / (s.detumble_layer * scale));
+  }
 
   //! Non-Keplerian, non-electrostatic acceleration of a craft of mass m, area A at r.
   Vector3d perturbation(const Vector3d& r, double m, double area, const Vector3d& sun, const Vector3d& moon) const {
@@ -170,13 +227,31 @@ struct Model {
     return a;
   }
 
-  void eval(double t, const State& y, Eval& e) const {
+  //! charges: the sphere charges at the potentials applied (one more MSM solve when the
+  //! detumble law moved phi_T; the right-hand side does not need them).
+  void eval(double t, const State& y, Eval& e, bool charges = false) const {
     const Vector3d r_T = y.segment<3>(Idx::rT), v_T = y.segment<3>(Idx::vT);
     const Vector3d rho = y.segment<3>(Idx::rho), rhod = y.segment<3>(Idx::rhod);
     const double m_S = y[Idx::mS];
     e.r_S = r_T - rho;
     e.v_S = v_T - rhod;
-    e.F_es_S = two_sphere_force(s.k_c, s.servicer_radius_m, s.target_radius_m, s.phi_S_V, s.phi_T_V, rho, e.q_S, e.q_T);
+    e.phi_T = s.phi_T_V;
+    if (body) {
+      const Quat beta = y.segment<4>(Idx::quat) / y.segment<4>(Idx::quat).norm();
+      const Matrix3d BN = dcm_BN(beta);
+      const Vector3d w = y.segment<3>(Idx::omega);
+      typename MsmInteraction<3, 1>::Result m;
+      msm.resize(m);
+      msm.evaluate(BN * (-rho), s.phi_S_V, s.phi_T_V, m);  // servicer from the target CM, in B
+      if (s.potential_law == TugPotential::Detumble) e.phi_T = detumble_potential(w, m.L_ST_B, m.L_TT_B);
+      e.L_T_B = m.torque(s.phi_S_V, e.phi_T);
+      e.F_es_S = -(BN.transpose() * m.force_target(s.phi_S_V, e.phi_T));
+      if (charges && e.phi_T != s.phi_T_V) msm.evaluate(BN * (-rho), s.phi_S_V, e.phi_T, m);
+      e.q_S = m.q_S.sum();
+      e.q_T = m.q_T.sum();
+    } else {
+      e.F_es_S = two_sphere_force(s.k_c, s.servicer_radius_m, s.target_radius_m, s.phi_S_V, s.phi_T_V, rho, e.q_S, e.q_T);
+    }
     Vector3d sun = Vector3d::Zero(), moon = Vector3d::Zero();
     const double mjd = t0_mjd + t / 86400.0;
     if (s.sun || s.srp) sun = sun_position_N(mjd);
@@ -219,7 +294,16 @@ struct Model {
     Vector3d a_work = e.a_T_pert;
     if (s.j2) a_work -= j2_acceleration(s.mu_m3_s2, y.segment<3>(Idx::rT));
     f[Idx::work] = y.segment<3>(Idx::vT).dot(a_work);
+    if (body) {
+      const Vector3d w = y.segment<3>(Idx::omega);
+      f.segment<4>(Idx::quat) = quat_rate(y.segment<4>(Idx::quat), w);
+      f.segment<3>(Idx::omega) = omega_rate(I, I_inv, w, e.L_T_B);
+    } else {
+      f.segment<7>(Idx::quat).setZero();
+    }
   }
+
+  double T_rot(const State& y) const { return body ? kinetic_energy(I, y.segment<3>(Idx::omega)) : 0.0; }
 
   double energy_T(const State& y) const {
     const Vector3d r = y.segment<3>(Idx::rT);
@@ -233,6 +317,8 @@ struct UserData {
   const Model* model;
   long rhs_evals = 0;
   double a0_T = 0;
+  double T0 = 0;  // [J] initial rotational energy
+  double contact_m = 0;  // [m] servicer radius + target bound
   std::exception_ptr error;
 };
 
@@ -258,7 +344,8 @@ int cb_root(double, N_Vector y, double* g, void* ud) {
   const TugSettings& s = u->model->s;
   const double a = semimajor_axis(s.mu_m3_s2, Y.segment<3>(Idx::rT), Y.segment<3>(Idx::vT));
   g[0] = s.delta_a_target_m > 0 ? a - u->a0_T - s.delta_a_target_m : -1.0;
-  g[1] = Y.segment<3>(Idx::rho).norm() - (s.servicer_radius_m + s.target_radius_m);
+  g[1] = Y.segment<3>(Idx::rho).norm() - u->contact_m;
+  g[2] = s.detumble_ratio_target > 0 ? u->model->T_rot(Y) / u->T0 - s.detumble_ratio_target : 1.0;
   return 0;
 }
 
@@ -308,9 +395,14 @@ TugResult run_tug(const TugSettings& s) {
   y0.segment<3>(Idx::rhod).setZero();
   y0[Idx::mS] = s.servicer_mass_kg;
   y0[Idx::dvS] = y0[Idx::dvT] = y0[Idx::work] = 0;
+  const double s2 = s.sigma0_BN.squaredNorm();
+  y0.segment<4>(Idx::quat) << (1 - s2) / (1 + s2), 2 * s.sigma0_BN / (1 + s2);
+  y0.segment<3>(Idx::omega) = s.omega0_B_deg_s * kDegR;
 
   UserData ud{&model};
   ud.a0_T = semimajor_axis(s.mu_m3_s2, y0.segment<3>(Idx::rT), y0.segment<3>(Idx::vT));
+  ud.T0 = model.T_rot(y0);
+  ud.contact_m = s.servicer_radius_m + target_bound_m(s);
   const double E0 = model.energy_T(y0);
 
   TugResult res;
@@ -319,7 +411,7 @@ TugResult run_tug(const TugSettings& s) {
   double min_sep = std::numeric_limits<double>::infinity(), max_sep = 0;
   auto record = [&](double t, const State& y) {
     Model::Eval e;
-    model.eval(t, y, e);
+    model.eval(t, y, e, true);
     Eigen::VectorXd row(cols.size());
     const Vector3d r_T = y.segment<3>(Idx::rT), v_T = y.segment<3>(Idx::vT);
     double ecc, inc;
@@ -330,7 +422,7 @@ TugResult run_tug(const TugSettings& s) {
     row << t, semimajor_axis(s.mu_m3_s2, r_T, v_T), ecc, inc / kDegR, semimajor_axis(s.mu_m3_s2, e.r_S, e.v_S), sep,
         e.law.X.x(), e.law.X.y() / kDegR, e.law.X.z() / kDegR, e.thrust.norm(), e.thrust.dot(e.v_S.normalized()),
         e.F_es_S.norm(), -e.F_es_S.dot(v_T.normalized()), y[Idx::mS], y[Idx::dvS], y[Idx::dvT], model.energy_T(y),
-        y[Idx::work], e.q_S, e.q_T;
+        y[Idx::work], e.q_S, e.q_T, e.phi_T, model.T_rot(y), y.segment<3>(Idx::omega).norm() / kDegR;
     rows.push_back(row);
   };
 
@@ -348,6 +440,8 @@ TugResult run_tug(const TugSettings& s) {
     scale[Idx::mS] = s.servicer_mass_kg;
     scale[Idx::dvS] = scale[Idx::dvT] = 1.0;
     scale[Idx::work] = std::abs(E0);
+    scale.segment<4>(Idx::quat).setConstant(1.0);
+    scale.segment<3>(Idx::omega).setConstant(std::max(s.omega0_B_deg_s.norm() * kDegR, 1e-6));
     Eigen::Map<State>(N_VGetArrayPointer(cv.atol)) = s.rtol * scale;
   }
   cv.mem = CVodeCreate(CV_ADAMS, cv.ctx);
@@ -361,8 +455,8 @@ TugResult run_tug(const TugSettings& s) {
   check(CVodeSetNonlinearSolver(cv.mem, cv.nls), "CVodeSetNonlinearSolver");
   check(CVodeSetMaxNumSteps(cv.mem, 10000000), "CVodeSetMaxNumSteps");
   if (s.max_step_s > 0) check(CVodeSetMaxStep(cv.mem, s.max_step_s), "CVodeSetMaxStep");
-  check(CVodeRootInit(cv.mem, 2, cb_root), "CVodeRootInit");
-  int dir[2] = {1, -1};
+  check(CVodeRootInit(cv.mem, 3, cb_root), "CVodeRootInit");
+  int dir[3] = {1, -1, -1};
   check(CVodeSetRootDirection(cv.mem, dir), "CVodeSetRootDirection");
   check(CVodeSetNoInactiveRootWarn(cv.mem), "CVodeSetNoInactiveRootWarn");
 
@@ -388,9 +482,9 @@ TugResult run_tug(const TugSettings& s) {
     }
     record(t, Y);
     if (flag == CV_ROOT_RETURN) {
-      int found[2] = {0, 0};
+      int found[3] = {0, 0, 0};
       CVodeGetRootInfo(cv.mem, found);
-      res.status = found[1] ? "contact" : "target-reached";
+      res.status = found[1] ? "contact" : found[2] ? "detumbled" : "target-reached";
       if (found[1]) res.message = "the spheres touched at t = " + detail::to_str(t) + " s";
       break;
     }
@@ -410,6 +504,7 @@ TugResult run_tug(const TugSettings& s) {
   res.dv_T_m_s = at("dv_T_m_s");
   res.propellant_kg = s.servicer_mass_kg - at("m_S_kg");
   res.min_separation_m = min_sep;
+  res.T_rot_ratio = ud.T0 > 0 ? at("T_rot_J") / ud.T0 : 0.0;
   res.max_separation_m = max_sep;
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

@@ -294,6 +294,12 @@ inline double sunlight(const Vector3d& r_N, const Vector3d& sun_N) {
 // The tug run
 
 enum class TugLaw { Engine, Reference };  //!< tug_thrust (default) or et_spherical_reference
+//! The target's electrostatic and mass model: one sphere (no torque, attitude frozen) or the
+//! box-and-panel (Table 3 three-sphere MSM about its CM, its inertia; attitude integrated).
+enum class TugTarget { Sphere, BoxAndPanel };
+//! The potentials while tugging: fixed, or the target's magnitude modulated (sign kept) to
+//! drain its spin while it is tugged (docs/tractor.md §2.3).
+enum class TugPotential { Fixed, Detumble };
 
 //! Every parameter of a tug run (docs/tractor.md §3), with Basilisk's reorbit scenario's values
 //! as defaults except mu and k_c (the engine's; reference_scenario() sets Basilisk's).
@@ -327,6 +333,14 @@ struct TugSettings {
   double force_limit_N = std::numeric_limits<double>::infinity();  //!< [N] thrust magnitude limit
   double isp_s = std::numeric_limits<double>::infinity();  //!< [s] specific impulse; inf: no mass loss
   double keep_out_m = 0.0;          //!< [m] minimum tug distance; 0: radii sum + 1.28 m
+  // the target's attitude and detumble-while-tugging (docs/tractor.md §2.3)
+  TugTarget target_model = TugTarget::Sphere;
+  Vector3d omega0_B_deg_s = Vector3d::Zero();  //!< [deg/s] initial target rate omega_BN in B
+  Vector3d sigma0_BN = Vector3d::Zero();       //!< initial target attitude (MRP)
+  TugPotential potential_law = TugPotential::Fixed;
+  double detumble_depth = 0.5;       //!< |phi_T| in [(1 - depth) |phi_T_V|, |phi_T_V|]
+  double detumble_layer = 0.05;      //!< width of the law's smooth switch (tanh boundary layer)
+  double detumble_ratio_target = 0;  //!< stop when T_rot/T_rot0 falls to this (0: none)
   // the run
   double days = 5 * 0.99726968;     //!< [d] horizon
   double delta_a_target_m = 0.0;    //!< [m] stop when the target's a rose by this much (0: none)
@@ -371,6 +385,13 @@ void visit_members(FieldTag<TugSettings>, V&& v) {
   v("force_limit_N", &S::force_limit_N, "[N] thrust magnitude limit (inf: none)");
   v("isp_s", &S::isp_s, "[s] thruster specific impulse (inf: the servicer's mass is held)");
   v("keep_out_m", &S::keep_out_m, "[m] smallest tug distance allowed (0: radii sum + 1.28 m)");
+  v("target_model", &S::target_model, "target: 'sphere' (target_radius_m) or 'box-and-panel' (Table 3 MSM, its inertia)");
+  v("omega0_B_deg_s", &S::omega0_B_deg_s, "[deg/s] initial target rate omega_BN in body axes (box-and-panel)");
+  v("sigma0_BN", &S::sigma0_BN, "initial target attitude, MRP sigma_BN (box-and-panel)");
+  v("potential_law", &S::potential_law, "'fixed' potentials or 'detumble' (target magnitude modulated, sign kept)");
+  v("detumble_depth", &S::detumble_depth, "detumble law: |phi_T| spans [(1 - depth), 1] x |phi_T_V|, depth in [0, 1]");
+  v("detumble_layer", &S::detumble_layer, "detumble law: relative width of its smooth switch, (0, 1]");
+  v("detumble_ratio_target", &S::detumble_ratio_target, "stop when T_rot/T_rot0 falls to this (0: none)");
   v("days", &S::days, "[d] horizon");
   v("delta_a_target_m", &S::delta_a_target_m, "[m] stop when the target's semimajor axis rose this much (0: none)");
   v("output_step_s", &S::output_step_s, "[s] spacing of the recorded samples");
@@ -385,9 +406,13 @@ TugSettings reference_scenario();
 //! Throws InvalidInput naming the field for anything a run cannot start from.
 void validate(const TugSettings& s);
 
-//! [m] the smallest tug distance s allows.
+//! [m] the target's bounding radius about its CM: target_radius_m for a sphere; for the
+//! box-and-panel max_i (|rho_i| + R_i) of its Table 3 spheres (any attitude is possible).
+double target_bound_m(const TugSettings& s);
+
+//! [m] the smallest tug distance s allows: keep_out_m, or contact + 1.28 m as for the detumble.
 inline double keep_out_distance_m(const TugSettings& s) {
-  return s.keep_out_m > 0 ? s.keep_out_m : s.servicer_radius_m + s.target_radius_m + 1.28;
+  return s.keep_out_m > 0 ? s.keep_out_m : s.servicer_radius_m + target_bound_m(s) + 1.28;
 }
 
 //! The columns of TugResult::samples, in order (the one list: the bindings name arrays from it).
@@ -409,7 +434,10 @@ inline const std::vector<std::string>& tug_columns() {
       "dv_T_m_s",     // [m/s] Delta-V the electrostatic force gave the target so far
       "energy_T_J_kg",  // [J/kg] target orbit energy v^2/2 - mu/r (+ J2 term if on)
       "work_T_J_kg",    // [J/kg] work of every other force on the target, per unit mass, so far
-      "q_S_C", "q_T_C",  // [C] charges
+      "q_S_C", "q_T_C",  // [C] charges (the target's: sum over its spheres)
+      "phi_T_V",      // [V] target potential applied
+      "T_rot_J",      // [J] target rotational kinetic energy
+      "omega_deg_s",  // [deg/s] |omega_BN|
   };
   return c;
 }
@@ -423,13 +451,14 @@ inline Eigen::Index tug_column(const std::string& name) {
 }
 
 struct TugResult {
-  std::string status = "completed";  //!< completed | target-reached | contact | failed
+  std::string status = "completed";  //!< completed | target-reached | detumbled | contact | failed
   std::string message;
   Eigen::MatrixXd samples;           //!< one row per sample, columns tug_columns()
   double t_end_s = 0;                //!< [s] where the run ended
   double delta_a_m = 0;              //!< [m] target's osculating a rise at the end
   double dv_S_m_s = 0, dv_T_m_s = 0, propellant_kg = 0;
   double min_separation_m = 0, max_separation_m = 0;
+  double T_rot_ratio = 0;  //!< final / initial target rotational energy (0 for a sphere target)
   long steps = 0, rhs_evals = 0;
   double wall_s = 0;
 };

@@ -96,6 +96,7 @@ class TugResult:
     propellant_kg: float
     min_separation_m: float
     max_separation_m: float
+    T_rot_ratio: float
     steps: int
     rhs_evals: int
     wall_s: float
@@ -119,6 +120,7 @@ class TugResult:
             "propellant_kg": self.propellant_kg,
             "separation_min_m": self.min_separation_m,
             "separation_max_m": self.max_separation_m,
+            "T_rot_ratio": self.T_rot_ratio,
             "thrust_final_mN": float(self.series["thrust_N"][-1] * 1e3),
             "wall_s": self.wall_s,
         }

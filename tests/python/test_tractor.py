@@ -302,3 +302,49 @@ def test_study_tractor_small_grid(tmp_path: Path) -> None:
     g = df[df["case"] == "grid"].set_index("L_r_m")
     assert g.loc[20.0, "days"] < (20 / 30) ** 2 * g.loc[30.0, "days"]
     assert s["dv_T_over_ideal"] == pytest.approx(1.0, rel=0.01)
+
+
+BODY = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0, L_r_m=15.0,
+            phi_S_V=20e3, phi_T_V=-20e3, omega0_B_deg_s=[0.53, 1.07, 1.6], output_step_s=1800.0)
+
+
+@pytest.fixture(scope="module")
+def tug_and_detumble() -> dict[str, tractor.TugResult]:
+    return {law: tractor.run(days=2.0, potential_law=law, detumble_depth=1.0, **BODY) for law in ("fixed", "detumble")}
+
+
+def test_detumble_while_tugging_drains_spin_at_a_tug_cost(tug_and_detumble: dict[str, tractor.TugResult]) -> None:
+    fixed, det = tug_and_detumble["fixed"], tug_and_detumble["detumble"]
+    assert fixed.T_rot_ratio > 0.95  # fixed potentials barely touch the spin
+    assert det.T_rot_ratio < 0.8
+    assert 0.3 * fixed.delta_a_m < det.delta_a_m < 0.9 * fixed.delta_a_m
+    # The sign is kept (the pull never becomes a push) and the magnitude stays in its band.
+    phi = det["phi_T_V"]
+    assert np.all(phi <= 0) and np.all(phi >= -20e3)
+    assert np.ptp(phi) > 5e3
+    assert np.all(fixed["phi_T_V"] == -20e3)
+
+
+def test_box_and_panel_target_spins_freely_without_charge() -> None:
+    # +-1 V: torque-free, so the rotational energy and |H| hold (Euler's equations).
+    r = tractor.run(days=0.5, **{**BODY, "phi_S_V": 1.0, "phi_T_V": -1.0})
+    T = r["T_rot_J"]
+    assert np.max(np.abs(T - T[0])) < 1e-7 * T[0]
+
+
+def test_box_and_panel_keep_out_is_its_bounding_sphere() -> None:
+    s = tractor.settings(**{k: v for k, v in BODY.items() if k != "omega0_B_deg_s"})
+    assert s.keep_out_distance_m() == pytest.approx(12.5, abs=0.01)  # 2 m servicer, as the detumble's
+    with pytest.raises(ValueError, match="^L_r_m"):
+        tractor.run(**{**BODY, "L_r_m": 12.0})
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [({"potential_law": "detumble"}, "potential_law"), ({"omega0_B_deg_s": [0.0, 0.0, 1.0]}, "omega0_B_deg_s"),
+     ({**BODY, "target_mass_kg": 2000.0}, "target_mass_kg"), ({**BODY, "detumble_depth": 1.5}, "detumble_depth"),
+     ({**BODY, "omega0_B_deg_s": [0.0, 0.0, 0.0], "detumble_ratio_target": 0.1}, "detumble_ratio_target")],
+)
+def test_detumble_settings_are_checked(kw: dict, field: str) -> None:
+    with pytest.raises(ValueError, match=f"^{field}"):
+        tractor.run(**kw)
