@@ -25,6 +25,43 @@ TugInput law_input(const Vector3d& r_S_N, const Vector3d& v_S_N, const Vector3d&
   return in;
 }
 
+py::dict result_dict(const TugResult& r) {
+  py::dict d;
+  d["status"] = r.status;
+  d["message"] = r.message;
+  d["samples"] = r.samples;
+  d["columns"] = py::tuple(py::cast(tug_columns()));
+  d["t_end_s"] = r.t_end_s;
+  d["delta_a_m"] = r.delta_a_m;
+  d["dv_S_m_s"] = r.dv_S_m_s;
+  d["dv_T_m_s"] = r.dv_T_m_s;
+  d["propellant_kg"] = r.propellant_kg;
+  d["min_separation_m"] = r.min_separation_m;
+  d["max_separation_m"] = r.max_separation_m;
+  d["T_rot_ratio"] = r.T_rot_ratio;
+  d["steps"] = r.steps;
+  d["rhs_evals"] = r.rhs_evals;
+  d["wall_s"] = r.wall_s;
+  py::list phases;
+  for (const auto& p : r.phases) {
+    py::dict q;
+    q["name"] = p.name;
+    q["kind"] = p.kind;
+    q["exit"] = p.exit;
+    q["t_start_s"] = p.t_start_s;
+    q["t_end_s"] = p.t_end_s;
+    q["delta_a_m"] = p.delta_a_m;
+    q["dv_S_m_s"] = p.dv_S_m_s;
+    q["propellant_kg"] = p.propellant_kg;
+    q["T_ratio_end"] = p.T_ratio_end;
+    q["separation_min_m"] = p.separation_min_m;
+    q["separation_max_m"] = p.separation_max_m;
+    phases.append(q);
+  }
+  d["phases"] = phases;
+  return d;
+}
+
 py::dict law_output(const TugOutput& o) {
   py::dict d;
   d["thrust_N"] = o.thrust_N;
@@ -69,27 +106,27 @@ void bind_tractor(py::module_& m) {
           py::gil_scoped_release nogil;
           r = run_tug(s);
         }
-        py::dict d;
-        d["status"] = r.status;
-        d["message"] = r.message;
-        d["samples"] = r.samples;
-        d["columns"] = py::tuple(py::cast(tug_columns()));
-        d["t_end_s"] = r.t_end_s;
-        d["delta_a_m"] = r.delta_a_m;
-        d["dv_S_m_s"] = r.dv_S_m_s;
-        d["dv_T_m_s"] = r.dv_T_m_s;
-        d["propellant_kg"] = r.propellant_kg;
-        d["min_separation_m"] = r.min_separation_m;
-        d["max_separation_m"] = r.max_separation_m;
-        d["T_rot_ratio"] = r.T_rot_ratio;
-        d["steps"] = r.steps;
-        d["rhs_evals"] = r.rhs_evals;
-        d["wall_s"] = r.wall_s;
-        return d;
+        return result_dict(r);
       },
       py::arg("settings"),
       "Runs the tug (docs/tractor.md §3); a dict with status, message, samples (rows, columns\n"
-      "tug_columns) and the summary. Bad settings raise ValueError naming the field.");
+      "tug_columns), the summary and phases. Bad settings raise ValueError naming the field.");
+
+  py::class_<TugPhase> phase(m, "TugPhase", "One phase of a mission (docs/tractor.md §3.2).");
+  Fields<TugPhase>(phase).add_all().finish(nullptr);
+  m.def(
+      "run_mission",
+      [](const TugSettings& s, const std::vector<TugPhase>& phases) {
+        TugResult r;
+        {
+          py::gil_scoped_release nogil;
+          r = run_mission(s, phases);
+        }
+        return result_dict(r);
+      },
+      py::arg("settings"), py::arg("phases"),
+      "Runs the phases in order in one integration (docs/tractor.md §3.2); the same dict as\n"
+      "run_tug. A phase that cannot run raises ValueError naming phases[i].field.");
 
   const char* law_doc_ref =
       "The reference simulator's etSphericalControl for one state, quirks included (no checks,\n"

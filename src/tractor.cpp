@@ -88,7 +88,10 @@ double target_bound_m(const TugSettings& s) {
   return R;
 }
 
-void validate(const TugSettings& s) {
+namespace {
+//! require_tug: the potentials must have opposite signs (a tug run or a tug phase); a
+//! detumble or transfer phase may use any potentials.
+void validate_impl(const TugSettings& s, bool require_tug) {
   using detail::fail;
   using detail::require_finite;
   using detail::require_positive;
@@ -98,7 +101,7 @@ void validate(const TugSettings& s) {
   require_positive("target_radius_m", s.target_radius_m);
   require_finite("phi_S_V", s.phi_S_V);
   require_finite("phi_T_V", s.phi_T_V);
-  if (!(s.phi_S_V * s.phi_T_V < 0))
+  if (require_tug && !(s.phi_S_V * s.phi_T_V < 0))
     throw InvalidInput("phi_T_V", detail::to_str(s.phi_T_V),
                        "a tug needs potentials of opposite signs (phi_S_V = " + detail::to_str(s.phi_S_V) + ")");
   require_positive("k_c", s.k_c);
@@ -137,9 +140,12 @@ void validate(const TugSettings& s) {
   if (!(s.detumble_layer > 0 && s.detumble_layer <= 1)) fail("detumble_layer", s.detumble_layer, "must be in (0, 1]");
   if (!(s.detumble_ratio_target >= 0 && s.detumble_ratio_target < 1))
     fail("detumble_ratio_target", s.detumble_ratio_target, "must be in [0, 1) (0: none)");
+  if (require_tug && s.potential_law == TugPotential::Switch)
+    throw InvalidInput("potential_law", "switch", "the switch law flips the servicer's sign: not for tugging");
   if (s.target_model == TugTarget::Sphere) {
-    if (s.potential_law == TugPotential::Detumble)
-      throw InvalidInput("potential_law", "detumble", "a sphere target feels no torque: use target_model = 'box-and-panel'");
+    if (s.potential_law != TugPotential::Fixed)
+      throw InvalidInput("potential_law", s.potential_law == TugPotential::Detumble ? "detumble" : "switch",
+                         "a sphere target feels no torque: use target_model = 'box-and-panel'");
     if (s.omega0_B_deg_s.norm() > 0)
       fail("omega0_B_deg_s", s.omega0_B_deg_s.norm(), "a sphere target has no attitude: use target_model = 'box-and-panel'");
   } else {
@@ -158,6 +164,41 @@ void validate(const TugSettings& s) {
   if (!(s.max_step_s >= 0) || !std::isfinite(s.max_step_s)) fail("max_step_s", s.max_step_s, "must be finite and >= 0");
 }
 
+//! The settings of one phase: the mission's with the phase's guidance, potentials and exits.
+TugSettings phase_settings(const TugSettings& base, const TugPhase& p) {
+  TugSettings s = base;
+  s.L_r_m = p.L_r_m;
+  s.theta_r_deg = p.theta_r_deg;
+  s.phi_r_deg = p.phi_r_deg;
+  s.phi_S_V = p.phi_S_V;
+  s.phi_T_V = p.phi_T_V;
+  s.potential_law = p.potential_law;
+  s.detumble_depth = p.detumble_depth;
+  s.days = p.max_days;
+  s.delta_a_target_m = p.delta_a_m;
+  s.detumble_ratio_target = p.T_ratio;
+  return s;
+}
+
+//! Validates a phase, naming its fields "phases[i].<field>".
+void validate_phase(const TugSettings& base, const TugPhase& p, size_t i) {
+  const std::string prefix = "phases[" + std::to_string(i) + "].";
+  try {
+    validate_impl(phase_settings(base, p), p.kind == PhaseKind::Tug);
+  } catch (const InvalidInput& e) {
+    std::string field = e.field();
+    if (field == "days") field = "max_days";
+    if (field == "delta_a_target_m") field = "delta_a_m";
+    if (field == "detumble_ratio_target") field = "T_ratio";
+    const std::string rest = std::string(e.what()).substr(e.field().size() + 3);  // after " = "
+    const auto colon = rest.find(": ");
+    throw InvalidInput(prefix + field, rest.substr(0, colon), colon == std::string::npos ? "" : rest.substr(colon + 2));
+  }
+}
+}  // namespace
+
+void validate(const TugSettings& s) { validate_impl(s, true); }
+
 namespace {
 
 constexpr int kN = 23;  // state size
@@ -167,7 +208,7 @@ constexpr int rT = 0, vT = 3, rho = 6, rhod = 9, mS = 12, dvS = 13, dvT = 14, wo
 using State = Eigen::Matrix<double, kN, 1>;
 
 struct Model {
-  const TugSettings& s;
+  TugSettings s;  // the mission's settings with the current phase applied
   TugGains gains;
   double t0_mjd;
 
@@ -187,16 +228,25 @@ struct Model {
     }
     gains.K = s.K_diag.asDiagonal();
     gains.P = s.P_diag.asDiagonal();
+    set_point();
+  }
+
+  void set_point() {
     gains.L_r_m = s.L_r_m;
     gains.theta_r_rad = s.theta_r_deg * kDegR;
     gains.phi_r_rad = s.phi_r_deg * kDegR;
+  }
+
+  void apply(const TugSettings& phase) {
+    s = phase;
+    set_point();
   }
 
   //! Everything at (t, y): accelerations, thrust, force, charges.
   struct Eval {
     Vector3d r_S, v_S, F_es_S, thrust, a_T, a_S_grav_free, rho_dd;
     Vector3d a_T_pert;  // every non-Keplerian acceleration of the target
-    double q_S = 0, q_T = 0, mdot = 0, phi_T = 0;
+    double q_S = 0, q_T = 0, mdot = 0, phi_S = 0, phi_T = 0;
     Vector3d L_T_B = Vector3d::Zero();  // [N m] torque on the target about its CM
     TugOutput law;
   };
@@ -211,6 +261,15 @@ struct Model {
     const double scale = w.norm() * (std::abs(s.phi_S_V) * L_ST.norm() + 2 * std::abs(mid) * L_TT.norm());
     if (!(scale > 0)) return mid;
     return mid - half * std::tanh(slope / (s.detumble_layer * scale));
+  }
+
+  //! The servicer potential of the switch law (the paper's, eq 11, smoothed): the sign that
+  //! makes the phi_S phi_T L_ST term drain the spin, the others being even in phi_S.
+  double switch_potential(const Vector3d& w, const Vector3d& L_ST) const {
+    const double phi = std::abs(s.phi_S_V);
+    const double sw = s.phi_T_V * w.dot(L_ST), scale = std::abs(s.phi_T_V) * w.norm() * L_ST.norm();
+    if (!(scale > 0)) return phi;
+    return -phi * std::tanh(sw / (s.detumble_layer * scale));
   }
 
   //! Non-Keplerian, non-electrostatic acceleration of a craft of mass m, area A at r.
@@ -235,6 +294,7 @@ struct Model {
     const double m_S = y[Idx::mS];
     e.r_S = r_T - rho;
     e.v_S = v_T - rhod;
+    e.phi_S = s.phi_S_V;
     e.phi_T = s.phi_T_V;
     if (body) {
       const Quat beta = y.segment<4>(Idx::quat) / y.segment<4>(Idx::quat).norm();
@@ -244,9 +304,10 @@ struct Model {
       msm.resize(m);
       msm.evaluate(BN * (-rho), s.phi_S_V, s.phi_T_V, m);  // servicer from the target CM, in B
       if (s.potential_law == TugPotential::Detumble) e.phi_T = detumble_potential(w, m.L_ST_B, m.L_TT_B);
-      e.L_T_B = m.torque(s.phi_S_V, e.phi_T);
-      e.F_es_S = -(BN.transpose() * m.force_target(s.phi_S_V, e.phi_T));
-      if (charges && e.phi_T != s.phi_T_V) msm.evaluate(BN * (-rho), s.phi_S_V, e.phi_T, m);
+      if (s.potential_law == TugPotential::Switch) e.phi_S = switch_potential(w, m.L_ST_B);
+      e.L_T_B = m.torque(e.phi_S, e.phi_T);
+      e.F_es_S = -(BN.transpose() * m.force_target(e.phi_S, e.phi_T));
+      if (charges && (e.phi_T != s.phi_T_V || e.phi_S != s.phi_S_V)) msm.evaluate(BN * (-rho), e.phi_S, e.phi_T, m);
       e.q_S = m.q_S.sum();
       e.q_T = m.q_T.sum();
     } else {
@@ -381,8 +442,43 @@ struct Cvode {
 
 TugResult run_tug(const TugSettings& s) {
   validate(s);
+  TugPhase p;
+  p.name = s.name;
+  p.kind = PhaseKind::Tug;
+  p.L_r_m = s.L_r_m;
+  p.theta_r_deg = s.theta_r_deg;
+  p.phi_r_deg = s.phi_r_deg;
+  p.phi_S_V = s.phi_S_V;
+  p.phi_T_V = s.phi_T_V;
+  p.potential_law = s.potential_law;
+  p.detumble_depth = s.detumble_depth;
+  p.max_days = s.days;
+  p.delta_a_m = s.delta_a_target_m;
+  p.T_ratio = s.detumble_ratio_target;
+  TugResult r = run_mission(s, {p});
+  // A plain run's status: how its one phase ended.
+  const std::string& exit = r.phases.front().exit;
+  r.status = exit == "time" ? "completed" : exit == "delta-a" ? "target-reached" : exit;
+  return r;
+}
+
+TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phases) {
+  if (phases.empty()) throw InvalidInput("phases", "[]", "a mission needs at least one phase");
+  for (size_t i = 0; i < phases.size(); ++i) {
+    validate_phase(base, phases[i], i);
+    if (phases[i].requires_detumbled) {
+      bool ok = false;
+      for (size_t j = 0; j < i; ++j) ok = ok || (phases[j].kind == PhaseKind::Detumble && phases[j].T_ratio > 0);
+      if (phases[i].kind != PhaseKind::Tug || !ok)
+        throw InvalidInput("phases[" + std::to_string(i) + "].requires_detumbled", "true",
+                           phases[i].kind != PhaseKind::Tug
+                               ? "only a tug phase waits for the detumble"
+                               : "no earlier detumble phase has a T_ratio exit: the tug could never start");
+    }
+  }
   const auto wall0 = std::chrono::steady_clock::now();
-  Model model(s);
+  const TugSettings& s = base;
+  Model model(phase_settings(base, phases.front()));
   // Initial state: the servicer on its elements; the target at rho0 (Hill) with the same velocity.
   Elements el{s.a0_m, s.e0, s.i0_deg * kDegR, s.raan0_deg * kDegR, s.argp0_deg * kDegR, s.f0_deg * kDegR};
   Vector3d r_S, v_S;
@@ -400,7 +496,8 @@ TugResult run_tug(const TugSettings& s) {
   y0.segment<3>(Idx::omega) = s.omega0_B_deg_s * kDegR;
 
   UserData ud{&model};
-  ud.a0_T = semimajor_axis(s.mu_m3_s2, y0.segment<3>(Idx::rT), y0.segment<3>(Idx::vT));
+  const double a0 = semimajor_axis(s.mu_m3_s2, y0.segment<3>(Idx::rT), y0.segment<3>(Idx::vT));
+  ud.a0_T = a0;
   ud.T0 = model.T_rot(y0);
   ud.contact_m = s.servicer_radius_m + target_bound_m(s);
   const double E0 = model.energy_T(y0);
@@ -408,7 +505,7 @@ TugResult run_tug(const TugSettings& s) {
   TugResult res;
   const auto& cols = tug_columns();
   std::vector<Eigen::VectorXd> rows;
-  double min_sep = std::numeric_limits<double>::infinity(), max_sep = 0;
+  double phase_index = 0;
   auto record = [&](double t, const State& y) {
     Model::Eval e;
     model.eval(t, y, e, true);
@@ -416,13 +513,11 @@ TugResult run_tug(const TugSettings& s) {
     const Vector3d r_T = y.segment<3>(Idx::rT), v_T = y.segment<3>(Idx::vT);
     double ecc, inc;
     ecc_incl(s.mu_m3_s2, r_T, v_T, ecc, inc);
-    const double sep = y.segment<3>(Idx::rho).norm();
-    min_sep = std::min(min_sep, sep);
-    max_sep = std::max(max_sep, sep);
-    row << t, semimajor_axis(s.mu_m3_s2, r_T, v_T), ecc, inc / kDegR, semimajor_axis(s.mu_m3_s2, e.r_S, e.v_S), sep,
-        e.law.X.x(), e.law.X.y() / kDegR, e.law.X.z() / kDegR, e.thrust.norm(), e.thrust.dot(e.v_S.normalized()),
-        e.F_es_S.norm(), -e.F_es_S.dot(v_T.normalized()), y[Idx::mS], y[Idx::dvS], y[Idx::dvT], model.energy_T(y),
-        y[Idx::work], e.q_S, e.q_T, e.phi_T, model.T_rot(y), y.segment<3>(Idx::omega).norm() / kDegR;
+    row << t, semimajor_axis(s.mu_m3_s2, r_T, v_T), ecc, inc / kDegR, semimajor_axis(s.mu_m3_s2, e.r_S, e.v_S),
+        y.segment<3>(Idx::rho).norm(), e.law.X.x(), e.law.X.y() / kDegR, e.law.X.z() / kDegR, e.thrust.norm(),
+        e.thrust.dot(e.v_S.normalized()), e.F_es_S.norm(), -e.F_es_S.dot(v_T.normalized()), y[Idx::mS], y[Idx::dvS],
+        y[Idx::dvT], model.energy_T(y), y[Idx::work], e.q_S, e.q_T, e.phi_T, model.T_rot(y),
+        y.segment<3>(Idx::omega).norm() / kDegR, e.phi_S, phase_index;
     rows.push_back(row);
   };
 
@@ -432,11 +527,13 @@ TugResult run_tug(const TugSettings& s) {
   Eigen::Map<State>(N_VGetArrayPointer(cv.y)) = y0;
   {
     const double n0 = std::sqrt(s.mu_m3_s2 / (s.a0_m * s.a0_m * s.a0_m));
+    double L = 0;
+    for (const auto& p : phases) L = std::max(L, p.L_r_m);
     State scale;
     scale.segment<3>(Idx::rT).setConstant(s.a0_m);
     scale.segment<3>(Idx::vT).setConstant(n0 * s.a0_m);
-    scale.segment<3>(Idx::rho).setConstant(s.L_r_m);
-    scale.segment<3>(Idx::rhod).setConstant(n0 * s.L_r_m);
+    scale.segment<3>(Idx::rho).setConstant(L);
+    scale.segment<3>(Idx::rhod).setConstant(n0 * L);
     scale[Idx::mS] = s.servicer_mass_kg;
     scale[Idx::dvS] = scale[Idx::dvT] = 1.0;
     scale[Idx::work] = std::abs(E0);
@@ -460,35 +557,84 @@ TugResult run_tug(const TugSettings& s) {
   check(CVodeSetRootDirection(cv.mem, dir), "CVodeSetRootDirection");
   check(CVodeSetNoInactiveRootWarn(cv.mem), "CVodeSetNoInactiveRootWarn");
 
-  const double t_end = s.days * 86400.0;
-  check(CVodeSetStopTime(cv.mem, t_end), "CVodeSetStopTime");
   record(0.0, y0);
   double t = 0;
-  for (long k = 1;; ++k) {
-    const double tout = std::min(k * s.output_step_s, t_end);
-    const int flag = CVode(cv.mem, tout, cv.y, &t, CV_NORMAL);
-    Eigen::Map<const State> Y(N_VGetArrayPointer(cv.y));
-    if (flag < 0) {
-      res.status = "failed";
-      res.message = message.empty() ? "CVODE flag " + std::to_string(flag) : message;
-      if (ud.error) {
-        try {
-          std::rethrow_exception(ud.error);
-        } catch (const std::exception& ex) {
-          res.message = ex.what();
+  bool detumbled = false, stop = false;
+  State y = y0;
+  for (size_t ip = 0; ip < phases.size() && !stop; ++ip) {
+    const TugPhase& ph = phases[ip];
+    PhaseSummary sum;
+    sum.name = ph.name;
+    sum.kind = ph.kind == PhaseKind::Detumble ? "detumble" : ph.kind == PhaseKind::Transfer ? "transfer" : "tug";
+    sum.t_start_s = t;
+    if (ph.requires_detumbled && !detumbled) {
+      sum.exit = "not-started";
+      sum.t_end_s = t;
+      res.phases.push_back(sum);
+      res.status = "detumble-not-reached";
+      res.message = "phase '" + ph.name + "' requires the detumble, which did not reach its T_ratio";
+      break;
+    }
+    phase_index = double(ip);
+    const size_t first_row = rows.size();
+    if (ip > 0) {
+      model.apply(phase_settings(base, ph));
+      check(CVodeReInit(cv.mem, t, cv.y), "CVodeReInit");  // the right-hand side jumps here
+      record(t, y);
+    }
+    ud.a0_T = semimajor_axis(s.mu_m3_s2, y.segment<3>(Idx::rT), y.segment<3>(Idx::vT));
+    const State y_start = y;
+    const double t_end = t + ph.max_days * 86400.0;
+    check(CVodeSetStopTime(cv.mem, t_end), "CVodeSetStopTime");
+    sum.exit = "time";
+    for (long k = 1;; ++k) {
+      const double tout = std::min(sum.t_start_s + k * s.output_step_s, t_end);
+      const int flag = CVode(cv.mem, tout, cv.y, &t, CV_NORMAL);
+      y = Eigen::Map<const State>(N_VGetArrayPointer(cv.y));
+      if (flag < 0) {
+        sum.exit = "failed";
+        res.status = "failed";
+        res.message = message.empty() ? "CVODE flag " + std::to_string(flag) : message;
+        if (ud.error) {
+          try {
+            std::rethrow_exception(ud.error);
+          } catch (const std::exception& ex) {
+            res.message = ex.what();
+          }
         }
+        res.message = "phase '" + ph.name + "' at t = " + detail::to_str(t) + " s: " + res.message;
+        stop = true;
+        break;
       }
-      break;
+      record(t, y);
+      if (flag == CV_ROOT_RETURN) {
+        int found[3] = {0, 0, 0};
+        CVodeGetRootInfo(cv.mem, found);
+        if (found[1]) {
+          sum.exit = "contact";
+          res.status = "contact";
+          res.message = "the craft touched at t = " + detail::to_str(t) + " s, in phase '" + ph.name + "'";
+          stop = true;
+        } else {
+          sum.exit = found[2] ? "detumbled" : "delta-a";
+        }
+        break;
+      }
+      if (t >= t_end) break;
     }
-    record(t, Y);
-    if (flag == CV_ROOT_RETURN) {
-      int found[3] = {0, 0, 0};
-      CVodeGetRootInfo(cv.mem, found);
-      res.status = found[1] ? "contact" : found[2] ? "detumbled" : "target-reached";
-      if (found[1]) res.message = "the spheres touched at t = " + detail::to_str(t) + " s";
-      break;
+    if (sum.exit == "detumbled") detumbled = true;
+    sum.t_end_s = t;
+    sum.delta_a_m = semimajor_axis(s.mu_m3_s2, y.segment<3>(Idx::rT), y.segment<3>(Idx::vT)) - ud.a0_T;
+    sum.dv_S_m_s = y[Idx::dvS] - y_start[Idx::dvS];
+    sum.propellant_kg = y_start[Idx::mS] - y[Idx::mS];
+    sum.T_ratio_end = ud.T0 > 0 ? model.T_rot(y) / ud.T0 : 0.0;
+    const Eigen::Index sep = tug_column("separation_m");
+    sum.separation_min_m = std::numeric_limits<double>::infinity();
+    for (size_t r = first_row; r < rows.size(); ++r) {
+      sum.separation_min_m = std::min(sum.separation_min_m, rows[r][sep]);
+      sum.separation_max_m = std::max(sum.separation_max_m, rows[r][sep]);
     }
-    if (t >= t_end) break;
+    res.phases.push_back(sum);
   }
   long steps = 0;
   CVodeGetNumSteps(cv.mem, &steps);
@@ -499,13 +645,13 @@ TugResult run_tug(const TugSettings& s) {
   const auto last = res.samples.row(res.samples.rows() - 1);
   const auto at = [&](const char* name) { return last[tug_column(name)]; };
   res.t_end_s = at("t_s");
-  res.delta_a_m = at("a_T_m") - ud.a0_T;
+  res.delta_a_m = at("a_T_m") - a0;
   res.dv_S_m_s = at("dv_S_m_s");
   res.dv_T_m_s = at("dv_T_m_s");
   res.propellant_kg = s.servicer_mass_kg - at("m_S_kg");
-  res.min_separation_m = min_sep;
+  res.min_separation_m = res.samples.col(tug_column("separation_m")).minCoeff();
+  res.max_separation_m = res.samples.col(tug_column("separation_m")).maxCoeff();
   res.T_rot_ratio = ud.T0 > 0 ? at("T_rot_J") / ud.T0 : 0.0;
-  res.max_separation_m = max_sep;
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

@@ -299,7 +299,11 @@ enum class TugLaw { Engine, Reference };  //!< tug_thrust (default) or et_spheri
 enum class TugTarget { Sphere, BoxAndPanel };
 //! The potentials while tugging: fixed, or the target's magnitude modulated (sign kept) to
 //! drain its spin while it is tugged (docs/tractor.md §2.3).
-enum class TugPotential { Fixed, Detumble };
+//! Switch: the paper's detumble law (the servicer's sign chosen to drain the spin, smoothed),
+//! for detumble phases.
+enum class TugPotential { Fixed, Detumble, Switch };
+//! What a mission phase is for (docs/tractor.md §3.2).
+enum class PhaseKind { Detumble, Transfer, Tug };
 
 //! Every parameter of a tug run (docs/tractor.md §3), with Basilisk's reorbit scenario's values
 //! as defaults except mu and k_c (the engine's; reference_scenario() sets Basilisk's).
@@ -399,6 +403,47 @@ void visit_members(FieldTag<TugSettings>, V&& v) {
   v("max_step_s", &S::max_step_s, "[s] integrator step cap (0: none)");
 }
 
+//! One phase of a mission (docs/tractor.md §3.2): the relative-position guidance (the tug law's
+//! set-point), the potential law and the exit conditions; the craft, orbit, gains and
+//! perturbations are the mission's TugSettings.
+struct TugPhase {
+  std::string name = "phase";
+  PhaseKind kind = PhaseKind::Tug;
+  double L_r_m = 30.0, theta_r_deg = 0.0, phi_r_deg = 0.0;  //!< set-point in the servicer's Hill frame
+  double phi_S_V = 25e3, phi_T_V = -25e3;                   //!< [V] potentials (their bounds for the laws)
+  TugPotential potential_law = TugPotential::Fixed;
+  double detumble_depth = 0.5;                              //!< the 'detumble' law's depth
+  double max_days = 1.0;                                    //!< [d] the phase ends after this at the latest
+  double delta_a_m = 0.0;                                   //!< [m] ends when a rose this much in the phase (0: none)
+  double T_ratio = 0.0;                                     //!< ends when T_rot/T_rot0 (mission start) falls to this (0: none)
+  bool requires_detumbled = false;  //!< a tug phase that may start only once a detumble phase reached its T_ratio
+};
+
+template <class V>
+void visit_members(FieldTag<TugPhase>, V&& v) {
+  using S = TugPhase;
+  v("name", &S::name, "phase name");
+  v("kind", &S::kind, "'detumble', 'transfer' or 'tug'");
+  v("L_r_m", &S::L_r_m, "[m] set-point distance");
+  v("theta_r_deg", &S::theta_r_deg, "[deg] set-point in-plane angle");
+  v("phi_r_deg", &S::phi_r_deg, "[deg] set-point out-of-plane angle");
+  v("phi_S_V", &S::phi_S_V, "[V] servicer potential (the switch law's magnitude)");
+  v("phi_T_V", &S::phi_T_V, "[V] target potential (the detumble law's largest magnitude)");
+  v("potential_law", &S::potential_law, "'fixed', 'detumble' (target magnitude modulated) or 'switch' (servicer sign)");
+  v("detumble_depth", &S::detumble_depth, "the detumble law's depth in [0, 1]");
+  v("max_days", &S::max_days, "[d] the longest the phase lasts");
+  v("delta_a_m", &S::delta_a_m, "[m] exit when the target's a rose this much during the phase (0: none)");
+  v("T_ratio", &S::T_ratio, "exit when T_rot/T_rot0 falls to this (0: none)");
+  v("requires_detumbled", &S::requires_detumbled, "tug phase: start only after a detumble phase reached its T_ratio");
+}
+
+//! What one phase did.
+struct PhaseSummary {
+  std::string name, kind, exit;  //!< exit: time | delta-a | detumbled | contact | failed | not-started
+  double t_start_s = 0, t_end_s = 0, delta_a_m = 0, dv_S_m_s = 0, propellant_kg = 0, T_ratio_end = 0;
+  double separation_min_m = 0, separation_max_m = 0;
+};
+
 //! The reference simulator's reorbit scenario (scenarioDebrisReorbitET of bsk 2.12.1):
 //! Basilisk's GM and k_c, the tug law in its reference form.
 TugSettings reference_scenario();
@@ -438,6 +483,8 @@ inline const std::vector<std::string>& tug_columns() {
       "phi_T_V",      // [V] target potential applied
       "T_rot_J",      // [J] target rotational kinetic energy
       "omega_deg_s",  // [deg/s] |omega_BN|
+      "phi_S_V",      // [V] servicer potential applied
+      "phase",        // index of the mission phase
   };
   return c;
 }
@@ -461,11 +508,19 @@ struct TugResult {
   double T_rot_ratio = 0;  //!< final / initial target rotational energy (0 for a sphere target)
   long steps = 0, rhs_evals = 0;
   double wall_s = 0;
+  std::vector<PhaseSummary> phases;  //!< one per phase (a plain run has one)
 };
 
 //! Runs the tug (docs/tractor.md §3). Bad settings throw InvalidInput; a run that fails
 //! keeps its samples and returns status "failed" with the message.
 TugResult run_tug(const TugSettings& s);
+
+//! Runs the phases in order in one integration (docs/tractor.md §3.2): each phase's set-point,
+//! potentials and law replace the settings' own; `base` gives the craft, orbit, gains,
+//! perturbations and the initial state (its days, delta_a_target_m, detumble_ratio_target
+//! are not used). Throws InvalidInput naming "phases[i].field" for a phase that cannot run,
+//! and for a sequence that cannot start.
+TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phases);
 
 //! Electrostatic force on the servicer [N] and the charges [C] of the two spheres at
 //! separation rho = r_T - r_S (2 x 2 MSM: exact for two spheres, mutual capacitance included).

@@ -20,14 +20,17 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._core import TugSettings, et_spherical_reference, reference_tug_scenario, tug_thrust
+from ._core import TugPhase, TugSettings, et_spherical_reference, reference_tug_scenario, tug_thrust
 
 __all__ = [
+    "TugPhase",
     "TugResult",
     "TugSettings",
     "et_spherical_reference",
     "gauss_rate_m_s",
+    "load_mission",
     "load_settings",
+    "mission",
     "reference_tug_scenario",
     "run",
     "settings",
@@ -100,6 +103,7 @@ class TugResult:
     steps: int
     rhs_evals: int
     wall_s: float
+    phases: list[dict[str, Any]] = field(default_factory=list)
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.series[name]
@@ -135,11 +139,66 @@ def run(base: TugSettings | dict[str, Any] | str | None = None, **overrides: Any
     """Runs the tug (docs/tractor.md §3). A run that fails numerically returns its samples up to
     the failure with ``status == "failed"`` and the message; bad settings raise ValueError."""
     s = settings(base, **overrides)
-    d = _core.run_tug(s)
+    return _result(s, _core.run_tug(s))
+
+
+def _result(s: TugSettings, d: dict[str, Any]) -> TugResult:
     samples = np.asarray(d.pop("samples"))
     cols = d.pop("columns")
     series = {c: samples[:, i].copy() for i, c in enumerate(cols)}
     return TugResult(settings=s, series=series, **d)
+
+
+def _phase(p: TugPhase | dict[str, Any], i: int) -> TugPhase:
+    if isinstance(p, TugPhase):
+        return p
+    if not isinstance(p, dict):
+        raise TypeError(f"phases[{i}] = {p!r}: expected a TugPhase or a dict of its fields")
+    try:
+        return TugPhase.from_dict(p)
+    except ValueError as e:
+        raise ValueError(f"phases[{i}].{e}") from e
+
+
+def mission(base: TugSettings | dict[str, Any] | str | None = None,
+            phases: list[TugPhase | dict[str, Any]] | None = None, **overrides: Any) -> TugResult:
+    """Runs a mission: the phases in order in one integration (docs/tractor.md §3.2). ``base``
+    and ``overrides`` give the craft, orbit, gains and perturbations as for :func:`run` (a
+    mission TOML file gives the phases too, as ``[[phase]]`` tables); each phase its set-point,
+    potentials, law and exits. ``result.phases`` has each phase's span, exit, Delta-a,
+    Delta-V and propellant."""
+    if isinstance(base, (str, Path)) and str(base).endswith(".toml"):
+        s, file_phases = load_mission(base)
+        s = settings(s, **overrides)
+        phases = phases if phases is not None else file_phases
+    else:
+        s = settings(base, **overrides)
+    if not phases:
+        raise ValueError("phases = []: a mission needs at least one phase")
+    ps = [_phase(p, i) for i, p in enumerate(phases)]
+    return _result(s, _core.run_mission(s, ps))
+
+
+def load_mission(path: str | Path) -> tuple[TugSettings, list[TugPhase]]:
+    """A mission file: the settings in ``[tug]`` (as :func:`load_settings`) and the phases as
+    ``[[phase]]`` tables of TugPhase fields. Errors name the file, the phase and the field."""
+    p = Path(path)
+    try:
+        with p.open("rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{p}: not valid TOML: {e}") from e
+    except OSError as e:
+        raise ValueError(f"{p}: cannot read: {e.strerror}") from e
+    tug = dict(data.get("tug", {}))
+    raw = data.get("phase", [])
+    if not isinstance(raw, list) or not raw:
+        raise ValueError(f"{p}: a mission file needs at least one [[phase]] table")
+    try:
+        s = settings(tug.pop("base", None), **tug)
+        return s, [_phase(q, i) for i, q in enumerate(raw)]
+    except (ValueError, TypeError) as e:
+        raise ValueError(f"{p}: {e}") from e
 
 
 def gauss_rate_m_s(F_t_N: float, m_T_kg: float, a_m: float, mu: float = 3.986004418e14) -> float:

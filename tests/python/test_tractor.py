@@ -348,3 +348,72 @@ def test_box_and_panel_keep_out_is_its_bounding_sphere() -> None:
 def test_detumble_settings_are_checked(kw: dict, field: str) -> None:
     with pytest.raises(ValueError, match=f"^{field}"):
         tractor.run(**kw)
+
+
+MISSION_BASE = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0,
+                    rho0_H_m=[0.0, -15.0, 0.0], omega0_B_deg_s=[0.9, 1.7, -0.6], output_step_s=3600.0, isp_s=3000.0)
+
+
+def mission_phases(detumble_days: float = 30.0, tug_km: float = 20.0) -> list[dict]:
+    return [
+        dict(name="detumble", kind="detumble", L_r_m=15.0, phi_S_V=20e3, phi_T_V=-20e3, potential_law="switch",
+             T_ratio=0.01, max_days=detumble_days),
+        dict(name="transfer", kind="transfer", L_r_m=20.0, phi_S_V=0.0, phi_T_V=0.0, max_days=0.5),
+        dict(name="tug", kind="tug", L_r_m=20.0, phi_S_V=25e3, phi_T_V=-25e3, delta_a_m=tug_km * 1e3, max_days=100.0,
+             requires_detumbled=True),
+    ]
+
+
+def test_mission_runs_its_phases_in_one_integration() -> None:
+    r = tractor.mission(MISSION_BASE, mission_phases())
+    assert r.status == "completed"
+    assert [p["exit"] for p in r.phases] == ["detumbled", "time", "delta-a"]
+    det, tra, tug = r.phases
+    assert det["T_ratio_end"] == pytest.approx(0.01, rel=1e-6)
+    assert tra["t_end_s"] - tra["t_start_s"] == pytest.approx(0.5 * 86400)
+    assert tug["delta_a_m"] == pytest.approx(20e3, rel=1e-6)
+    assert tug["separation_min_m"] > 19.9 and tug["separation_max_m"] < 20.1
+    # The phases' spans tile the run; the per-phase Delta-V and propellant add up to the run's.
+    assert det["t_start_s"] == 0 and det["t_end_s"] == tra["t_start_s"] and tra["t_end_s"] == tug["t_start_s"]
+    assert sum(p["dv_S_m_s"] for p in r.phases) == pytest.approx(r.dv_S_m_s, rel=1e-9)
+    assert sum(p["propellant_kg"] for p in r.phases) == pytest.approx(r.propellant_kg, rel=1e-9)
+    # The switch law flips the servicer's sign during the detumble; the tug keeps both fixed.
+    ph = r["phase"]
+    assert np.min(r["phi_S_V"][ph == 0]) < -1e4 < 1e4 < np.max(r["phi_S_V"][ph == 0])
+    assert np.all(r["phi_S_V"][ph == 2] == 25e3)
+
+
+def test_mission_stops_before_a_tug_that_needs_the_detumble() -> None:
+    r = tractor.mission(MISSION_BASE, mission_phases(detumble_days=0.5))
+    assert r.status == "detumble-not-reached"
+    assert [p["exit"] for p in r.phases] == ["time", "time", "not-started"]
+    assert r.t_end_s == pytest.approx(86400.0)
+
+
+@pytest.mark.parametrize(
+    ("edit", "field"),
+    [((2, "phi_T_V", 25e3), r"phases\[2\]\.phi_T_V"), ((2, "L_r_m", 11.0), r"phases\[2\]\.L_r_m"),
+     ((0, "T_ratio", 0.0), r"phases\[2\]\.requires_detumbled"), ((2, "potential_law", "switch"), r"phases\[2\]\.potential_law"),
+     ((1, "max_days", 0.0), r"phases\[1\]\.max_days"), ((0, "kind", "tugging"), r"phases\[0\]\.kind")],
+)
+def test_mission_refuses_phases_that_cannot_run(edit: tuple, field: str) -> None:
+    i, k, v = edit
+    phases = mission_phases()
+    phases[i][k] = v
+    with pytest.raises(ValueError, match=f"^{field}"):
+        tractor.mission(MISSION_BASE, phases)
+
+
+def test_mission_cli_with_the_shipped_file(tmp_path: Path) -> None:
+    from touchless.cli import main
+
+    text = (Path(tractor.__file__).parent / "data" / "missions" / "fig8-removal.toml").read_text()
+    f = tmp_path / "short.toml"
+    f.write_text(text.replace("delta_a_m = 300000.0", "delta_a_m = 5000.0"))
+    assert main(["mission", str(f), "--out", str(tmp_path / "out")]) == 0
+    s = json.loads((tmp_path / "out" / "mission_summary.json").read_text())
+    assert [p["exit"] for p in s["phases"]] == ["detumbled", "time", "delta-a"]
+    assert (tmp_path / "out" / "mission.png").exists()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace('kind = "transfer"', 'kind = "coast"'))
+    assert main(["mission", str(bad), "--out", str(tmp_path / "o2")]) != 0

@@ -13,13 +13,13 @@ import argparse
 from collections.abc import Sequence
 
 from .. import __version__
-from . import check_model, run, study, sweep, view
+from . import check_model, mission, run, study, sweep, view
 from ._common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_USAGE, err
 
 __all__ = ["EXIT_FAILED", "EXIT_INTERRUPTED", "EXIT_USAGE", "build_parser", "err", "main"]
 
 #: The command groups, in the order of ``touchless --help``.
-COMMAND_GROUPS = (run, sweep, check_model, study, view)
+COMMAND_GROUPS = (run, sweep, check_model, study, mission, view)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,93 @@
+"""``touchless mission FILE --out DIR``: a removal mission of phases (touchless.tractor.mission):
+a per-phase summary printed and written to DIR/mission_summary.json, the samples to
+DIR/mission.csv and a figure DIR/mission.png."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from ._common import EXIT_FAILED, EXIT_USAGE, err
+
+_MISSIONS = Path(__file__).resolve().parent.parent / "data" / "missions"
+
+
+def _resolve(name: str) -> Path:
+    p = Path(name)
+    if p.exists():
+        return p
+    q = _MISSIONS / f"{name}.toml"
+    if q.exists():
+        return q
+    known = ", ".join(sorted(x.stem for x in _MISSIONS.glob("*.toml")))
+    raise ValueError(f"{name}: no such file, and not a shipped mission ({known})")
+
+
+def _cmd_mission(args: argparse.Namespace) -> int:
+    from .. import tractor
+
+    try:
+        r = tractor.mission(str(_resolve(args.file)))
+    except (ValueError, TypeError) as e:
+        err(str(e))
+        return EXIT_USAGE
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = {"mission": r.summary(), "phases": r.phases}
+    (out / "mission_summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    cols = list(r.series)
+    rows = zip(*(r.series[c] for c in cols), strict=True)
+    with (out / "mission.csv").open("w") as f:
+        f.write(",".join(cols) + "\n")
+        for row in rows:
+            f.write(",".join(f"{v:.10g}" for v in row) + "\n")
+    _figure(r, out / "mission.png")
+    print(f"{'phase':<12} {'kind':<9} {'exit':<12} {'start d':>8} {'end d':>8} {'da km':>9} {'dV_S m/s':>9} "
+          f"{'prop kg':>8} {'T/T0':>9}")
+    for p in r.phases:
+        print(f"{p['name']:<12} {p['kind']:<9} {p['exit']:<12} {p['t_start_s'] / 86400:8.2f} {p['t_end_s'] / 86400:8.2f} "
+              f"{p['delta_a_m'] / 1e3:9.2f} {p['dv_S_m_s']:9.3f} {p['propellant_kg']:8.3f} {p['T_ratio_end']:9.2e}")
+    print(f"{r!r}\nwrote {out}/mission_summary.json, mission.csv, mission.png")
+    if r.status in ("failed", "contact", "detumble-not-reached"):
+        err(f"mission ended early: {r.status}: {r.message}")
+        return EXIT_FAILED
+    return 0
+
+
+def _figure(r: Any, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    d = r.days
+    fig, ax = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
+    ax[0].semilogy(d, np.maximum(r["T_rot_J"] / max(r["T_rot_J"][0], 1e-300), 1e-12))
+    ax[0].set_ylabel("T_rot / T_rot0")
+    ax[1].plot(d, (r["a_T_m"] - r["a_T_m"][0]) / 1e3)
+    ax[1].set_ylabel("target Δa [km]")
+    ax[2].plot(d, r["separation_m"])
+    ax[2].set_ylabel("separation [m]")
+    ax[3].plot(d, r["thrust_N"] * 1e3)
+    ax[3].set_ylabel("thrust [mN]")
+    ax[3].set_xlabel("days")
+    for p in r.phases[1:]:
+        for a in ax:
+            a.axvline(p["t_start_s"] / 86400, color="0.6", lw=0.8, ls="--")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    ax[0].set_title(" → ".join(p["name"] for p in r.phases))
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def register(sub: Any) -> None:
+    """Adds ``touchless mission`` to the command line's subparsers."""
+    p = sub.add_parser("mission", help="run a removal mission of phases (detumble, transfer, tug) from a TOML file")
+    p.add_argument("file", metavar="FILE.toml", help="a mission file, or the name of a shipped one (fig8-removal)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.set_defaults(func=_cmd_mission)
