@@ -292,7 +292,10 @@ def test_study_tractor_small_grid(tmp_path: Path) -> None:
     from touchless.studies import STUDIES
 
     s = STUDIES["tractor"](tmp_path, separations_m=(20.0, 30.0), potentials_V=(25e3,), target_masses_kg=(2000.0,),
-                           delta_a_m=20e3, progress=False)
+                           delta_a_m=20e3, trade_days=1.0, trade_separations_m=(15.0,), trade_depths=(0.0, 1.0),
+                           mission=False, progress=False)
+    fixed, full = s["trade"]
+    assert full["T_ratio_end"] < fixed["T_ratio_end"] and full["rate_km_day"] < fixed["rate_km_day"]
     assert s["all_reached"] and s["runs"] == 4
     assert (tmp_path / "tractor.parquet").exists() and (tmp_path / "tractor_days.png").exists()
     # Closer is faster: the pull grows roughly as 1/L^2 (more with the mutual capacitance).

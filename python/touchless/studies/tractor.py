@@ -4,9 +4,16 @@ A grid of 300 km reorbits with the ideal (fixed, opposite-sign) potentials:
 - tug distance L_r (12.5-30 m), potentials +-|phi| (10-30 kV) and target mass (1,000-3,000 kg);
 - then, at the reference point, the same rise with every perturbation on (J2, Sun, Moon, SRP).
 
-Each run is a :func:`touchless.tractor.run` (about 1 s for 118 days); runs go on threads (the
-engine releases the GIL). Writes DIR/tractor.parquet, DIR/tractor_days.png and
-DIR/tractor_summary.json.
+- the detumble-while-tugging trade: fig8's tumble on the box-and-panel target tugged for
+  ``trade_days`` with the target's potential magnitude modulated to a depth 0-1 (0: fixed), at
+  two tug distances: tug rate against the spin left;
+- the whole removal of fig8's target (the shipped mission fig8-removal: detumble, transfer, tug
+  300 km).
+
+Each run is a :func:`touchless.tractor.run` (about 1 s for 118 days of the sphere pair, 0.4 s
+per day with the tumbling box-and-panel); runs go on threads (the engine releases the GIL).
+Writes DIR/tractor.parquet, DIR/tractor_trade.parquet, DIR/tractor_days.png,
+DIR/tractor_trade.png and DIR/tractor_summary.json.
 """
 
 from __future__ import annotations
@@ -49,9 +56,34 @@ def _one(case: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+#: The detumble-while-tugging trade: fig8's tumble on the box-and-panel, tugged at ±20 kV.
+_TRADE_BASE = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0, phi_S_V=20e3,
+                   phi_T_V=-20e3, omega0_B_deg_s=[0.9, 1.7, -0.6], output_step_s=3600.0, isp_s=3000.0)
+_MISSION = Path(__file__).resolve().parent.parent / "data" / "missions" / "fig8-removal.toml"
+
+
+def _trade(case: dict[str, Any]) -> dict[str, Any]:
+    kw = {k: v for k, v in case.items() if k not in ("case",)}
+    r = tr.run(**kw)
+    T = r["T_rot_J"] / r["T_rot_J"][0]
+    days = r.days
+
+    def first(level: float) -> float:
+        i = np.flatnonzero(T <= level)
+        return float(days[i[0]]) if i.size else float("nan")
+
+    return {**{k: v for k, v in case.items() if k in ("case", "L_r_m", "detumble_depth", "potential_law")},
+            "days": r.t_end_s / 86400, "T_ratio_end": r.T_rot_ratio, "days_to_T_0.5": first(0.5),
+            "days_to_T_0.1": first(0.1), "rate_km_day": r.delta_a_m / 1e3 / (r.t_end_s / 86400), "wall_s": r.wall_s}
+
+
 def tractor(
     out: str | os.PathLike[str],
     *,
+    trade_days: float = 20.0,
+    trade_separations_m: tuple[float, ...] = (15.0, 20.0),
+    trade_depths: tuple[float, ...] = (0.0, 0.25, 0.5, 1.0),
+    mission: bool = True,
     separations_m: tuple[float, ...] = _DEFAULT_L,
     potentials_V: tuple[float, ...] = _DEFAULT_PHI,
     target_masses_kg: tuple[float, ...] = _DEFAULT_MASS,
@@ -92,6 +124,19 @@ def tractor(
                 bar.update()
     if bar is not None:
         bar.close()
+    trade_cases: list[dict[str, Any]] = []
+    for L, depth in itertools.product(trade_separations_m, trade_depths):
+        law = "fixed" if depth == 0 else "detumble"
+        trade_cases.append(dict(case="trade", L_r_m=L, detumble_depth=depth, potential_law=law, days=trade_days,
+                                **_TRADE_BASE))
+    with ThreadPoolExecutor(max_workers=n_workers) as pool:
+        trade = pd.DataFrame(list(pool.map(_trade, trade_cases)))
+    trade_table = outdir / "tractor_trade.parquet"
+    atomic_write(trade_table, lambda tmp: trade.to_parquet(tmp))
+    mission_summary: dict[str, Any] | None = None
+    if mission:
+        m = tr.mission(str(_MISSION))
+        mission_summary = {"result": m.summary(), "phases": m.phases}
     df = pd.DataFrame(rows)
     table = outdir / "tractor.parquet"
     atomic_write(table, lambda tmp: df.to_parquet(tmp))
@@ -112,6 +157,22 @@ def tractor(
     fig.tight_layout()
     figs = [_save(fig, outdir / "tractor_days.png")]
     plt.close(fig)
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for L in trade_separations_m:
+        g = trade[trade["L_r_m"] == L].sort_values("detumble_depth")
+        ax.plot(g["rate_km_day"], g["T_ratio_end"], "o-", label=f"L_r = {L:g} m")
+        for _, row in g.iterrows():
+            ax.annotate(f"{row['detumble_depth']:g}", (row["rate_km_day"], row["T_ratio_end"]), fontsize=7,
+                        xytext=(3, 3), textcoords="offset points")
+    ax.set_xlabel("tug rate [km/day]")
+    ax.set_ylabel(f"T_rot/T_rot0 after {trade_days:g} days")
+    ax.set_yscale("log")
+    ax.set_title("detumble while tugging (labels: modulation depth)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    figs.append(_save(fig, outdir / "tractor_trade.png"))
+    plt.close(fig)
 
     def row_of(case: str) -> dict[str, Any]:
         r = df[df["case"] == case].iloc[0]
@@ -129,7 +190,9 @@ def tractor(
         "reference_point_perturbed": row_of("reference point, J2 + Sun + Moon + SRP"),
         "dv_T_over_ideal": float(grid["dv_T_m_s"].median()
                                  / (np.sqrt(3.986004418e14 / 42164e3) - np.sqrt(3.986004418e14 / (42164e3 + delta_a_m)))),
-        "wall_s_total": float(df["wall_s"].sum()),
+        "trade": trade.drop(columns=["case"]).to_dict(orient="records"),
+        "mission": mission_summary,
+        "wall_s_total": float(df["wall_s"].sum() + trade["wall_s"].sum()),
         "wall_s_max": float(df["wall_s"].max()),
     }
     return finish(outdir, "tractor", summary, figs, table)
