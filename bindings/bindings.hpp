@@ -64,6 +64,9 @@ inline constexpr EnumNames<tractor::PhaseKind, 3> kPhaseKindNames{{{tractor::Pha
                                                                   {tractor::PhaseKind::Transfer, "transfer"},
                                                                   {tractor::PhaseKind::Tug, "tug"}}};
 inline const auto& enum_names(tractor::PhaseKind) { return kPhaseKindNames; }
+inline constexpr EnumNames<tractor::TugCharging, 2> kTugChargingNames{
+    {{tractor::TugCharging::Ideal, "ideal"}, {tractor::TugCharging::Charging, "charging"}}};
+inline const auto& enum_names(tractor::TugCharging) { return kTugChargingNames; }
 inline const auto& enum_names(tractor::TugPotential) { return kTugPotentialNames; }
 
 //! An explicit sphere model <-> None or {name, radius_m (n), position_O_m (n x 3), provenance}

@@ -12,6 +12,7 @@
 #include "touchless/tractor.hpp"
 
 #include "touchless/attitude.hpp"
+#include "touchless/charging.hpp"
 #include "touchless/mass.hpp"
 #include "touchless/msm.hpp"
 
@@ -69,6 +70,40 @@ Vector3d moon_position_N(double mjd) {
                    1e3;
   return ecliptic_to_equator(
       {r * std::cos(lambda) * std::cos(beta), r * std::sin(lambda) * std::cos(beta), r * std::sin(beta)});
+}
+
+TugChargingState charging_potentials(const TugSettings& s) {
+  namespace ch = touchless::charging;
+  ch::System sys;
+  sys.plasma = ch::plasma_preset(s.plasma, "plasma");
+  const double v = std::sqrt(s.mu_m3_s2 / s.a0_m);
+  auto craft = [&](double R) {
+    ch::Craft c;
+    c.capacitance_F = R / s.k_c;
+    c.area_m2 = 4 * M_PI * R * R;
+    c.sunlit_area_m2 = M_PI * R * R;
+    c.speed_m_s = v;
+    return c;
+  };
+  sys.tracking.on = true;
+  sys.tracking.phi_S_cmd_V = s.phi_S_V;
+  sys.tracking.phi_T_cmd_V = s.phi_T_V;
+  sys.tracking.beam_energy_eV = s.beam_energy_eV;
+  sys.tracking.beam_current_max_A = s.beam_current_max_A;
+  sys.tracking.emitter_current_max_A = s.emitter_current_max_A;
+  TugChargingState out;
+  for (int lit = 0; lit < 2; ++lit) {
+    sys.servicer = craft(s.servicer_radius_m);
+    sys.target = craft(s.target_radius_m);
+    if (!lit) sys.servicer.sunlit_area_m2 = sys.target.sunlit_area_m2 = 0;
+    const ch::Equilibrium eq = ch::equilibrium(sys);
+    if (!eq.found)
+      throw InvalidInput("potentials", "charging", std::string(lit ? "in sunlight" : "in eclipse") + ": " + eq.reason);
+    out.phi_S_V[lit] = eq.phi_V[0];
+    out.phi_T_V[lit] = eq.phi_V[1];
+    out.beam_power_W[lit] = ch::currents(sys, eq.phi_V[0], eq.phi_V[1]).beam_power_W;
+  }
+  return out;
 }
 
 TugSettings reference_scenario() {
@@ -156,12 +191,22 @@ void validate_impl(const TugSettings& s, bool require_tug) {
     if (s.detumble_ratio_target > 0 && !(s.omega0_B_deg_s.norm() > 0))
       fail("detumble_ratio_target", s.detumble_ratio_target, "the target does not tumble (omega0_B_deg_s = 0)");
   }
+  if (s.potentials == TugCharging::Charging) {
+    if (s.target_model != TugTarget::Sphere)
+      throw InvalidInput("potentials", "charging",
+                         "charging potentials are built for sphere targets only (their sunlit area is fixed)");
+    require_positive("beam_energy_eV", s.beam_energy_eV);
+    require_positive("beam_current_max_A", s.beam_current_max_A);
+    require_positive("emitter_current_max_A", s.emitter_current_max_A);
+    touchless::charging::plasma_preset(s.plasma, "plasma");
+  }
   require_positive("days", s.days);
   if (!(s.delta_a_target_m >= 0) || !std::isfinite(s.delta_a_target_m))
     fail("delta_a_target_m", s.delta_a_target_m, "must be finite and >= 0 (0: none)");
   require_positive("output_step_s", s.output_step_s);
   if (!(s.rtol >= 1e-14 && s.rtol <= 1e-3)) fail("rtol", s.rtol, "must be in [1e-14, 1e-3]");
   if (!(s.max_step_s >= 0) || !std::isfinite(s.max_step_s)) fail("max_step_s", s.max_step_s, "must be finite and >= 0");
+  if (!(s.max_wall_s >= 0) || !std::isfinite(s.max_wall_s)) fail("max_wall_s", s.max_wall_s, "must be finite and >= 0");
 }
 
 //! The settings of one phase: the mission's with the phase's guidance, potentials and exits.
@@ -213,6 +258,9 @@ struct Model {
   double t0_mjd;
 
   bool body = false;  // box-and-panel: MSM torque and attitude integrated
+  bool charged = false;  // potentials from the charging model
+  TugChargingState cs;
+  int lit = 1;  // lighting of the current integration segment (flipped at shadow roots)
   MsmInteraction<3, 1> msm;
   Matrix3d I = Matrix3d::Identity(), I_inv = Matrix3d::Identity();
 
@@ -228,7 +276,7 @@ struct Model {
     }
     gains.K = s.K_diag.asDiagonal();
     gains.P = s.P_diag.asDiagonal();
-    set_point();
+    apply(set);
   }
 
   void set_point() {
@@ -240,6 +288,15 @@ struct Model {
   void apply(const TugSettings& phase) {
     s = phase;
     set_point();
+    charged = s.potentials == TugCharging::Charging;
+    if (charged) cs = charging_potentials(s);
+  }
+
+  //! Positive in sunlight, negative in the cylindrical shadow, zero on its boundary.
+  double shadow_function(double t, const Vector3d& r_N) const {
+    const Vector3d u = sun_position_N(t0_mjd + t / 86400.0).normalized();
+    const double along = r_N.dot(u);
+    return along < 0 ? (r_N - along * u).norm() - kREarth_m : r_N.norm();
   }
 
   //! Everything at (t, y): accelerations, thrust, force, charges.
@@ -294,8 +351,8 @@ struct Model {
     const double m_S = y[Idx::mS];
     e.r_S = r_T - rho;
     e.v_S = v_T - rhod;
-    e.phi_S = s.phi_S_V;
-    e.phi_T = s.phi_T_V;
+    e.phi_S = charged ? cs.phi_S_V[lit] : s.phi_S_V;
+    e.phi_T = charged ? cs.phi_T_V[lit] : s.phi_T_V;
     if (body) {
       const Quat beta = y.segment<4>(Idx::quat) / y.segment<4>(Idx::quat).norm();
       const Matrix3d BN = dcm_BN(beta);
@@ -311,7 +368,7 @@ struct Model {
       e.q_S = m.q_S.sum();
       e.q_T = m.q_T.sum();
     } else {
-      e.F_es_S = two_sphere_force(s.k_c, s.servicer_radius_m, s.target_radius_m, s.phi_S_V, s.phi_T_V, rho, e.q_S, e.q_T);
+      e.F_es_S = two_sphere_force(s.k_c, s.servicer_radius_m, s.target_radius_m, e.phi_S, e.phi_T, rho, e.q_S, e.q_T);
     }
     Vector3d sun = Vector3d::Zero(), moon = Vector3d::Zero();
     const double mjd = t0_mjd + t / 86400.0;
@@ -380,6 +437,7 @@ struct UserData {
   double a0_T = 0;
   double T0 = 0;  // [J] initial rotational energy
   double contact_m = 0;  // [m] servicer radius + target bound
+  std::chrono::steady_clock::time_point wall0 = std::chrono::steady_clock::now();
   std::exception_ptr error;
 };
 
@@ -387,6 +445,11 @@ int cb_rhs(double t, N_Vector y, N_Vector f, void* ud) {
   auto* u = static_cast<UserData*>(ud);
   ++u->rhs_evals;
   try {
+    const double budget = u->model->s.max_wall_s;
+    if (budget > 0 && u->rhs_evals % 256 == 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - u->wall0).count() > budget)
+      throw NumericalError("the wall-time budget max_wall_s = " + detail::to_str(budget) + " s ran out at t = " +
+                           detail::to_str(t) + " s");
     Eigen::Map<const State> Y(N_VGetArrayPointer(y));
     State F;
     u->model->rhs(t, Y, F);
@@ -399,7 +462,7 @@ int cb_rhs(double t, N_Vector y, N_Vector f, void* ud) {
   }
 }
 
-int cb_root(double, N_Vector y, double* g, void* ud) {
+int cb_root(double t, N_Vector y, double* g, void* ud) {
   auto* u = static_cast<UserData*>(ud);
   Eigen::Map<const State> Y(N_VGetArrayPointer(y));
   const TugSettings& s = u->model->s;
@@ -407,6 +470,7 @@ int cb_root(double, N_Vector y, double* g, void* ud) {
   g[0] = s.delta_a_target_m > 0 ? a - u->a0_T - s.delta_a_target_m : -1.0;
   g[1] = Y.segment<3>(Idx::rho).norm() - u->contact_m;
   g[2] = s.detumble_ratio_target > 0 ? u->model->T_rot(Y) / u->T0 - s.detumble_ratio_target : 1.0;
+  g[3] = u->model->charged ? u->model->shadow_function(t, Y.segment<3>(Idx::rT)) : 1.0;
   return 0;
 }
 
@@ -495,6 +559,7 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
   y0.segment<4>(Idx::quat) << (1 - s2) / (1 + s2), 2 * s.sigma0_BN / (1 + s2);
   y0.segment<3>(Idx::omega) = s.omega0_B_deg_s * kDegR;
 
+  model.lit = model.charged ? (model.shadow_function(0.0, y0.segment<3>(Idx::rT)) > 0 ? 1 : 0) : 1;
   UserData ud{&model};
   const double a0 = semimajor_axis(s.mu_m3_s2, y0.segment<3>(Idx::rT), y0.segment<3>(Idx::vT));
   ud.a0_T = a0;
@@ -517,7 +582,8 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
         y.segment<3>(Idx::rho).norm(), e.law.X.x(), e.law.X.y() / kDegR, e.law.X.z() / kDegR, e.thrust.norm(),
         e.thrust.dot(e.v_S.normalized()), e.F_es_S.norm(), -e.F_es_S.dot(v_T.normalized()), y[Idx::mS], y[Idx::dvS],
         y[Idx::dvT], model.energy_T(y), y[Idx::work], e.q_S, e.q_T, e.phi_T, model.T_rot(y),
-        y.segment<3>(Idx::omega).norm() / kDegR, e.phi_S, phase_index;
+        y.segment<3>(Idx::omega).norm() / kDegR, e.phi_S, phase_index, double(model.lit),
+        model.charged ? model.cs.beam_power_W[model.lit] : 0.0;
     rows.push_back(row);
   };
 
@@ -552,8 +618,8 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
   check(CVodeSetNonlinearSolver(cv.mem, cv.nls), "CVodeSetNonlinearSolver");
   check(CVodeSetMaxNumSteps(cv.mem, 10000000), "CVodeSetMaxNumSteps");
   if (s.max_step_s > 0) check(CVodeSetMaxStep(cv.mem, s.max_step_s), "CVodeSetMaxStep");
-  check(CVodeRootInit(cv.mem, 3, cb_root), "CVodeRootInit");
-  int dir[3] = {1, -1, -1};
+  check(CVodeRootInit(cv.mem, 4, cb_root), "CVodeRootInit");
+  int dir[4] = {1, -1, -1, 0};
   check(CVodeSetRootDirection(cv.mem, dir), "CVodeSetRootDirection");
   check(CVodeSetNoInactiveRootWarn(cv.mem), "CVodeSetNoInactiveRootWarn");
 
@@ -608,8 +674,15 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
       }
       record(t, y);
       if (flag == CV_ROOT_RETURN) {
-        int found[3] = {0, 0, 0};
+        int found[4] = {0, 0, 0, 0};
         CVodeGetRootInfo(cv.mem, found);
+        if (found[3] && !found[0] && !found[1] && !found[2]) {
+          // into or out of the shadow: the potentials jump; go on from here with the new ones
+          model.lit = found[3] > 0 ? 1 : 0;
+          check(CVodeReInit(cv.mem, t, cv.y), "CVodeReInit");
+          --k;
+          continue;
+        }
         if (found[1]) {
           sum.exit = "contact";
           res.status = "contact";

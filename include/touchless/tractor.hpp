@@ -302,6 +302,9 @@ enum class TugTarget { Sphere, BoxAndPanel };
 //! Switch: the paper's detumble law (the servicer's sign chosen to drain the spin, smoothed),
 //! for detumble phases.
 enum class TugPotential { Fixed, Detumble, Switch };
+//! Where the potentials come from: as set (ideal), or the charging model's equilibrium with
+//! the beam and emitter tracking the set values, in sunlight or in eclipse (docs/tractor.md §2.4).
+enum class TugCharging { Ideal, Charging };
 //! What a mission phase is for (docs/tractor.md §3.2).
 enum class PhaseKind { Detumble, Transfer, Tug };
 
@@ -345,12 +348,19 @@ struct TugSettings {
   double detumble_depth = 0.5;       //!< |phi_T| in [(1 - depth) |phi_T_V|, |phi_T_V|]
   double detumble_layer = 0.05;      //!< width of the law's smooth switch (tanh boundary layer)
   double detumble_ratio_target = 0;  //!< stop when T_rot/T_rot0 falls to this (0: none)
+  // potentials from the charging model (docs/tractor.md §2.4)
+  TugCharging potentials = TugCharging::Ideal;
+  std::string plasma = "quiet";        //!< GEO plasma preset (quiet, disturbed, severe)
+  double beam_energy_eV = 6e4;         //!< [eV] electron beam energy (must exceed phi_S - phi_T)
+  double beam_current_max_A = 1e-3;    //!< [A] beam current limit
+  double emitter_current_max_A = 1e-3; //!< [A] servicer emitter current limit
   // the run
   double days = 5 * 0.99726968;     //!< [d] horizon
   double delta_a_target_m = 0.0;    //!< [m] stop when the target's a rose by this much (0: none)
   double output_step_s = 600.0;     //!< [s] sample spacing of the recorded series
   double rtol = 1e-11;
   double max_step_s = 0.0;          //!< [s] integrator step cap (0: none)
+  double max_wall_s = 0.0;          //!< [s] wall-time budget; past it the run fails, keeping its samples (0: none)
 };
 
 template <class V>
@@ -396,11 +406,17 @@ void visit_members(FieldTag<TugSettings>, V&& v) {
   v("detumble_depth", &S::detumble_depth, "detumble law: |phi_T| spans [(1 - depth), 1] x |phi_T_V|, depth in [0, 1]");
   v("detumble_layer", &S::detumble_layer, "detumble law: relative width of its smooth switch, (0, 1]");
   v("detumble_ratio_target", &S::detumble_ratio_target, "stop when T_rot/T_rot0 falls to this (0: none)");
+  v("potentials", &S::potentials, "'ideal' (as set) or 'charging' (the charging model's equilibrium, sunlight/eclipse)");
+  v("plasma", &S::plasma, "charging: GEO plasma preset (quiet, disturbed, severe)");
+  v("beam_energy_eV", &S::beam_energy_eV, "charging: [eV] electron beam energy");
+  v("beam_current_max_A", &S::beam_current_max_A, "charging: [A] beam current limit");
+  v("emitter_current_max_A", &S::emitter_current_max_A, "charging: [A] servicer emitter current limit");
   v("days", &S::days, "[d] horizon");
   v("delta_a_target_m", &S::delta_a_target_m, "[m] stop when the target's semimajor axis rose this much (0: none)");
   v("output_step_s", &S::output_step_s, "[s] spacing of the recorded samples");
   v("rtol", &S::rtol, "integrator relative tolerance");
   v("max_step_s", &S::max_step_s, "[s] integrator step cap (0: none)");
+  v("max_wall_s", &S::max_wall_s, "[s] wall-time budget: past it the run fails, keeping its samples (0: none)");
 }
 
 //! One phase of a mission (docs/tractor.md §3.2): the relative-position guidance (the tug law's
@@ -448,6 +464,14 @@ struct PhaseSummary {
 //! Basilisk's GM and k_c, the tug law in its reference form.
 TugSettings reference_scenario();
 
+//! The potentials the charging model settles at for s's set-points, in sunlight and in eclipse,
+//! with the beam power (docs/tractor.md §2.4). Throws InvalidInput naming "potentials" if the
+//! charging model has no equilibrium.
+struct TugChargingState {
+  double phi_S_V[2] = {0, 0}, phi_T_V[2] = {0, 0}, beam_power_W[2] = {0, 0};  //!< [eclipse, sunlit]
+};
+TugChargingState charging_potentials(const TugSettings& s);
+
 //! Throws InvalidInput naming the field for anything a run cannot start from.
 void validate(const TugSettings& s);
 
@@ -485,6 +509,8 @@ inline const std::vector<std::string>& tug_columns() {
       "omega_deg_s",  // [deg/s] |omega_BN|
       "phi_S_V",      // [V] servicer potential applied
       "phase",        // index of the mission phase
+      "sunlit",       // 1 in sunlight, 0 in the Earth's shadow (the target's position)
+      "beam_power_W", // [W] electron-gun power (charging potentials; 0 when ideal)
   };
   return c;
 }

@@ -420,3 +420,35 @@ def test_mission_cli_with_the_shipped_file(tmp_path: Path) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace('kind = "transfer"', 'kind = "coast"'))
     assert main(["mission", str(bad), "--out", str(tmp_path / "o2")]) != 0
+
+
+def test_charging_potentials_in_sunlight_and_eclipse() -> None:
+    from touchless import charging
+
+    # Near the March equinox the GEO orbit crosses the Earth's shadow once a day.
+    r = tractor.run(days=1.0, potentials="charging", epoch_mjd=60754.0, output_step_s=30.0)
+    lit = r["sunlit"]
+    shadow_min = float(np.sum(lit == 0) * 30.0 / 60.0)
+    # Cylindrical shadow, Sun in the orbit plane: 2 asin(R_E / a) / n = 69.4 min.
+    n = math.sqrt(MU / 42164e3**3)
+    assert shadow_min == pytest.approx(2 * math.asin(6378136.3 / 42164e3) / n / 60.0, abs=2.0)
+    # The potentials are the charging model's equilibria for these craft, beam and plasma.
+    for flag in (0, 1):
+        area = lambda R: dict(capacitance_F=R / 8.99e9, area_m2=4 * math.pi * R * R,  # noqa: E731
+                              sunlit_area_m2=math.pi * R * R * flag, speed_m_s=math.sqrt(MU / 42164e3))
+        eq = charging.equilibrium(charging.plasma("quiet"), charging.Craft(**area(5.0)), charging.Craft(**area(4.0)),
+                                  tracking=charging.Tracking(on=True, phi_S_cmd_V=25e3, phi_T_cmd_V=-25e3,
+                                                             beam_energy_eV=6e4, beam_current_max_A=1e-3,
+                                                             emitter_current_max_A=1e-3))
+        assert np.all(r["phi_T_V"][lit == flag] == pytest.approx(eq["phi_T_V"], rel=1e-12))
+        assert np.all(r["phi_S_V"][lit == flag] == pytest.approx(eq["phi_S_V"], rel=1e-12))
+    # In sunlight the target's photoelectrons beat a 1 mA beam: far short of -25 kV; in eclipse it gets there.
+    assert np.max(r["phi_T_V"][lit == 1]) > -5e3
+    assert np.min(r["phi_T_V"][lit == 0]) == pytest.approx(-25e3, rel=1e-6)
+    assert np.all(r["beam_power_W"] > 0)
+    ideal = tractor.run(days=1.0, epoch_mjd=60754.0, output_step_s=600.0)
+    assert r.delta_a_m < 0.2 * ideal.delta_a_m
+    with pytest.raises(ValueError, match="^plasma"):
+        tractor.run(days=0.1, potentials="charging", plasma="stormy")
+    with pytest.raises(ValueError, match="^potentials"):
+        tractor.run(**{**BODY, "days": 0.1, "potentials": "charging"})
