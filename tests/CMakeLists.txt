@@ -13,6 +13,7 @@ function(touchless_add_test name)
 endfunction()
 
 touchless_add_test(test_msm)
+touchless_add_test(test_msm_nbody)  # the N-body MSM, Basilisk's form (docs/basilisk.md)
 touchless_add_test(test_mass)
 touchless_add_test(test_attitude)
 touchless_add_test(test_orbit)

@@ -19,6 +19,19 @@ Eigen::Matrix<double, N, N> self_elastance(const SphereSet<N>& s) {
   return E;
 }
 
+//! Checked Cholesky factorisation of an elastance block: its reciprocal condition estimate
+//! goes to *rcond (0 when S is not positive definite); below rcond_min it throws
+//! InvalidInput(field, rcond, why). Shared by MsmInteraction and msm_nbody.
+template <class Mat>
+Eigen::LLT<Mat> factor_elastance(const Mat& S, const std::string& field, double rcond_min, const std::string& why,
+                                 double* rcond = nullptr) {
+  Eigen::LLT<Mat> llt(S);
+  const double rc = llt.info() == Eigen::Success ? llt.rcond() : 0.0;
+  if (rcond) *rcond = rc;
+  if (llt.info() != Eigen::Success || !(rc >= rcond_min)) fail(field, rc, why);
+  return llt;
+}
+
 // Error paths of MsmInteraction::evaluate, out of line and cold so that the hot path stays
 // small. Messages name the field and the offending value (README "Errors").
 [[noreturn]] [[gnu::cold]] [[gnu::noinline]] inline void throw_nonfinite_input(const Eigen::Vector3d& r_ST_B,
@@ -73,22 +86,19 @@ MsmInteraction<NT, NS>::MsmInteraction(const SphereSet<NT>& target, const Sphere
   const MatTT S_TT = detail::self_elastance(target_);
   if (!S_TT.allFinite())
     throw InvalidInput("target.elastance", "non-finite", "two target spheres share a centre");
-  Eigen::LLT<MatTT> llt(S_TT);
-  rcond_TT_ = llt.info() == Eigen::Success ? llt.rcond() : 0.0;
-  if (llt.info() != Eigen::Success || !(rcond_TT_ >= rcond_min_))
-    detail::fail("target.elastance.rcond", rcond_TT_,
-                 "target elastance S_TT is not positive definite or is ill-conditioned "
-                 "(spheres overlap too much); need rcond >= " + detail::to_str(rcond_min_));
+  const Eigen::LLT<MatTT> llt = detail::factor_elastance(
+      S_TT, "target.elastance.rcond", rcond_min_,
+      "target elastance S_TT is not positive definite or is ill-conditioned "
+      "(spheres overlap too much); need rcond >= " + detail::to_str(rcond_min_),
+      &rcond_TT_);
   M_ = llt.solve(MatTT::Identity(S_TT.rows(), S_TT.cols()));
   w_ = M_ * VectorN<NT>::Ones(S_TT.rows());
 
   S_SS_ = detail::self_elastance(servicer_);
   if (!S_SS_.allFinite())
     throw InvalidInput("servicer.elastance", "non-finite", "two servicer spheres share a centre");
-  Eigen::LLT<MatSS> llt_s(S_SS_);
-  if (llt_s.info() != Eigen::Success || !(llt_s.rcond() >= rcond_min_))
-    detail::fail("servicer.elastance.rcond", llt_s.info() == Eigen::Success ? llt_s.rcond() : 0.0,
-                 "servicer elastance is not positive definite or is ill-conditioned");
+  detail::factor_elastance(S_SS_, "servicer.elastance.rcond", rcond_min_,
+                           "servicer elastance is not positive definite or is ill-conditioned");
   inv_k_ = 1.0 / k_c_;
   C_.resize(target_.size(), servicer_.size());
   G_.resize(target_.size(), servicer_.size());
