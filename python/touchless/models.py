@@ -24,6 +24,16 @@ Files are TOML::
     position_O_m = [[0.0, 0.0, 0.0], [-0.008373, 1.318888, 1.55456], [-0.166258, 4.583897, 8.971854]]
 
 Floats are written with ``repr`` so that a save/load round trip is exact.
+
+Basilisk's form (docs/basilisk.md §2): ``msmForceTorque.addSpacecraftToModel`` takes a list of
+radii and a list of body-frame centres from the craft's body origin.
+:func:`basilisk_spheres` gives them for any model, :func:`save_basilisk_csv` writes them as a
+CSV of ``x_m,y_m,z_m,r_m`` (comment lines ``#`` state the model, the frame and the origin) and
+:func:`load_basilisk_csv` (or :func:`load_model` with a ``.csv`` path, so also
+``truth_model="spheres.csv"``) reads one back as a model. The centres are written from
+``origin_B`` [m] (given in B from O; default O itself): pass the CM
+(``touchless.box_and_panel().cm_B_m``) to make Basilisk's body origin the CM, about which
+touchless takes the target torque.
 """
 
 from __future__ import annotations
@@ -38,7 +48,15 @@ from typing import Any
 
 from . import _core
 
-__all__ = ["load_model", "model_names", "save_model", "validate_model"]
+__all__ = [
+    "basilisk_spheres",
+    "load_basilisk_csv",
+    "load_model",
+    "model_names",
+    "save_basilisk_csv",
+    "save_model",
+    "validate_model",
+]
 
 FRAME_BOX = "B, origin O at the bus centre"
 FRAME_CYLINDER = "B, origin O at the cylinder centre"
@@ -158,8 +176,9 @@ def validate_model(model: Mapping[str, Any], source: str = "model") -> dict[str,
 
 def load_model(name_or_path: str | os.PathLike[str], base_dir: str | os.PathLike[str] | None = None) -> dict[str, Any]:
     """A model dict ``{name, radius_m, position_O_m, provenance}`` (what Scenario.truth_model
-    takes) from a built-in name (see the module docstring) or a TOML file (relative
-    paths are taken from ``base_dir`` when given). ValueError names the file and the key."""
+    takes) from a built-in name (see the module docstring), a TOML file or a Basilisk CSV
+    (``.csv``, :func:`load_basilisk_csv`); relative paths are taken from ``base_dir`` when
+    given. ValueError names the file and the key (or line)."""
     if isinstance(name_or_path, str):
         builtin = _builtin(name_or_path)
         if builtin is not None:
@@ -173,6 +192,8 @@ def load_model(name_or_path: str | os.PathLike[str], base_dir: str | os.PathLike
         raise ValueError(
             f"model {str(name_or_path)!r}: neither a built-in name ({', '.join(model_names())}) nor an existing file"
         )
+    if path.suffix.lower() == ".csv":
+        return load_basilisk_csv(path)
     try:
         with path.open("rb") as f:
             data = tomllib.load(f)
@@ -186,6 +207,13 @@ def load_model(name_or_path: str | os.PathLike[str], base_dir: str | os.PathLike
     return model
 
 
+def _default_frame(model: Any, clean: Mapping[str, Any]) -> str:
+    """The frame a model file states: the model's own, else the cylinder's for names starting
+    'cylinder', else the box-and-panel's."""
+    given = model.get("frame") if isinstance(model, Mapping) else None
+    return given or (FRAME_CYLINDER if clean["name"].startswith("cylinder") else FRAME_BOX)
+
+
 def _toml_str(s: str) -> str:
     return '"' + s.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
 
@@ -197,8 +225,7 @@ def save_model(model: Mapping[str, Any], path: str | os.PathLike[str], frame: st
     the box-and-panel's)."""
     path = Path(path)
     clean = validate_model(model, f"save_model({str(path)!r})")
-    if frame is None:
-        frame = model.get("frame") or (FRAME_CYLINDER if clean["name"].startswith("cylinder") else FRAME_BOX)
+    frame = frame or _default_frame(model, clean)
     lines = [
         f"name = {_toml_str(clean['name'])}",
         f"provenance = {_toml_str(clean['provenance'])}",
@@ -211,3 +238,155 @@ def save_model(model: Mapping[str, Any], path: str | os.PathLike[str], frame: st
     ]
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+#: The column header of a Basilisk sphere CSV: centre x, y, z and radius, in metres.
+BASILISK_HEADER = "x_m,y_m,z_m,r_m"
+_CSV_KEYS = ("name", "provenance", "frame", "origin_B_m")
+
+
+def _origin(origin_B: Any, source: str) -> list[float]:
+    if isinstance(origin_B, (str, bytes)) or not hasattr(origin_B, "__len__") or len(origin_B) != 3:
+        raise ValueError(f"{source}: origin_B = {origin_B!r}: expected [x, y, z] [m] in B, from O")
+    out = []
+    for a, x in enumerate(origin_B):
+        try:
+            v = float(x) if not isinstance(x, (bool, str, bytes)) else math.nan
+        except (TypeError, ValueError):
+            v = math.nan
+        if not math.isfinite(v):
+            raise ValueError(f"{source}: origin_B[{a}] = {x!r}: must be a finite number")
+        out.append(v)
+    return out
+
+
+def basilisk_spheres(
+    model: Mapping[str, Any] | str | os.PathLike[str], origin_B: Any = (0.0, 0.0, 0.0)
+) -> tuple[list[float], list[list[float]]]:
+    """The radii [m] and body-frame centres [m] that Basilisk's
+    ``msmForceTorque.addSpacecraftToModel`` takes, for a model dict, name or file: centres in
+    the target body frame B measured from ``origin_B`` [m] (given in B from the model's origin
+    O), i.e. ``position_O_m - origin_B``. Basilisk takes the torque about this point."""
+    m = load_model(model) if isinstance(model, (str, os.PathLike)) else validate_model(model)
+    o = _origin(origin_B, "basilisk_spheres")
+    return list(m["radius_m"]), [[p[a] - o[a] for a in range(3)] for p in m["position_O_m"]]
+
+
+def _csv_text(s: str) -> str:
+    return s.replace("\n", " ")
+
+
+def save_basilisk_csv(
+    model: Mapping[str, Any] | str | os.PathLike[str],
+    path: str | os.PathLike[str],
+    origin_B: Any = (0.0, 0.0, 0.0),
+    frame: str | None = None,
+) -> Path:
+    """Writes a model as a Basilisk sphere CSV: comment lines (``# name = ...``,
+    ``# provenance = ...``, ``# frame = ...``, ``# origin_B_m = x, y, z``), the header
+    ``x_m,y_m,z_m,r_m``, then one sphere a line, centres from ``origin_B`` [m] (in B from O)
+    as :func:`basilisk_spheres`. Floats with repr: :func:`load_basilisk_csv` reads the
+    model back exactly (up to the subtraction of origin_B)."""
+    path = Path(path)
+    source = f"save_basilisk_csv({str(path)!r})"
+    m = load_model(model) if isinstance(model, (str, os.PathLike)) else validate_model(model, source)
+    o = _origin(origin_B, source)
+    radii, centres = basilisk_spheres(m, o)
+    frame = frame or _default_frame(model, m)
+    lines = [
+        "# touchless sphere model for Basilisk msmForceTorque.addSpacecraftToModel (radii, r_SB_B)",
+        f"# name = {_csv_text(m['name'])}",
+        f"# provenance = {_csv_text(m['provenance'])}",
+        f"# frame = {_csv_text(frame)}",
+        "# centres x_m, y_m, z_m [m] in B from the body origin origin_B_m (given in B from O); radius r_m [m]",
+        "# origin_B_m = " + ", ".join(repr(x) for x in o),
+        BASILISK_HEADER,
+        *(",".join(repr(v) for v in (*c, r)) for c, r in zip(centres, radii, strict=True)),
+    ]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def load_basilisk_csv(
+    path: str | os.PathLike[str], origin_B: Any = None, name: str | None = None
+) -> dict[str, Any]:
+    """A model dict (usable as Scenario.truth_model / control_model) from a Basilisk sphere
+    CSV: lines ``x,y,z,r`` [m] after the header ``x_m,y_m,z_m,r_m``; ``#`` lines are comments,
+    of which ``# name = ``, ``# provenance = ``, ``# frame = `` and ``# origin_B_m = x, y, z``
+    are read. The centres are taken from ``origin_B`` [m] (in B from O; default: the
+    file's origin_B_m line, else O), so position_O_m = row + origin_B. ValueError names the
+    file, the line and the fault."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read sphere CSV: {e.strerror}") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a text file") from None
+    meta: dict[str, str] = {}
+    radii: list[float] = []
+    centres: list[list[float]] = []
+    header_seen = False
+    file_origin: list[float] | None = None
+    for number, raw in enumerate(text.splitlines(), start=1):
+        where = f"{path}:{number}"
+        line = raw.strip()
+        if not line:
+            continue
+        if line.startswith("#"):
+            body = line[1:].strip()
+            key, eq, value = body.partition("=")
+            key = key.strip()
+            if eq and key in _CSV_KEYS:
+                if key in meta:
+                    raise ValueError(f"{where}: {key} given twice")
+                meta[key] = value.strip()
+                if key == "origin_B_m":
+                    parts = [v.strip() for v in value.split(",")]
+                    try:
+                        file_origin = [float(v) for v in parts]
+                    except ValueError:
+                        raise ValueError(f"{where}: origin_B_m = {value.strip()!r}: expected x, y, z [m]") from None
+                    if len(file_origin) != 3 or not all(math.isfinite(v) for v in file_origin):
+                        raise ValueError(
+                            f"{where}: origin_B_m = {value.strip()!r}: expected 3 finite numbers x, y, z [m]"
+                        )
+            continue
+        if not header_seen:
+            if line.replace(" ", "") != BASILISK_HEADER:
+                raise ValueError(f"{where}: expected the header {BASILISK_HEADER!r}, got {line!r}")
+            header_seen = True
+            continue
+        fields = [f.strip() for f in line.split(",")]
+        if len(fields) != 4:
+            raise ValueError(f"{where}: expected 4 values x_m, y_m, z_m, r_m, got {len(fields)}: {line!r}")
+        values = []
+        for col, f in zip(("x_m", "y_m", "z_m", "r_m"), fields, strict=True):
+            try:
+                v = float(f)
+            except ValueError:
+                raise ValueError(f"{where}: {col} = {f!r}: not a number") from None
+            if not math.isfinite(v):
+                raise ValueError(f"{where}: {col} = {f!r}: must be finite")
+            values.append(v)
+        if not values[3] > 0:
+            raise ValueError(f"{where}: r_m = {fields[3]!r}: a radius must be > 0")
+        centres.append(values[:3])
+        radii.append(values[3])
+    if not header_seen:
+        raise ValueError(f"{path}: no header line {BASILISK_HEADER!r}")
+    if not radii:
+        raise ValueError(f"{path}: no spheres after the header: a model needs at least one sphere")
+    if "frame" in meta and not meta["frame"].startswith("B"):
+        raise ValueError(f"{path}: frame = {meta['frame']!r}: must be the body frame B ('B, origin O at ...')")
+    o = _origin(origin_B, str(path)) if origin_B is not None else (file_origin or [0.0, 0.0, 0.0])
+    model = validate_model(
+        {
+            "name": name or meta.get("name") or path.stem,
+            "provenance": meta.get("provenance", f"Basilisk sphere CSV {path.name}"),
+            "radius_m": radii,
+            "position_O_m": [[c[a] + o[a] for a in range(3)] for c in centres],
+        },
+        str(path),
+    )
+    return model
