@@ -23,6 +23,7 @@ namespace py = pybind11;
 
 void bind_mass(py::module_& m);       // mass.cpp: box_and_panel, msm_model (eqs 5-6, Table 3)
 void bind_msm(py::module_& m);        // msm.cpp: MsmInteraction (eqs 1-4)
+void bind_nbody(py::module_& m);      // nbody.cpp: msm_nbody, the N-body MSM (docs/basilisk.md)
 void bind_optimizer(py::module_& m);  // optimizer.cpp: OrbitOptimizerSettings, optimize_orbit (eq 18)
 void bind_scenario(py::module_& m);   // scenario.cpp: Scenario, presets (docs/model.md §7)
 void bind_simulate(py::module_& m);   // simulate.cpp: Result, simulate (docs/model.md §3-§5)

@@ -60,6 +60,7 @@ PYBIND11_MODULE(_core, m) {
   // Dependency order: types used by later signatures are registered first.
   bind_mass(m);
   bind_msm(m);
+  bind_nbody(m);
   bind_optimizer(m);
   bind_scenario(m);
   bind_simulate(m);

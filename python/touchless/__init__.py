@@ -28,7 +28,7 @@ from ._core import (
     resolve_reference_orbit,
     simulate,
 )
-from .physics import msm_interaction, optimize_orbit
+from .physics import msm_interaction, msm_nbody, optimize_orbit
 from .result import GeometryWarning, Result, ResultFileError, load, run
 from .scenarios import load_scenario, optimizer_settings, presets, scenario
 from .sweep import sweep
@@ -59,6 +59,7 @@ __all__ = [
     "load_scenario",
     "msm_interaction",
     "msm_model",
+    "msm_nbody",
     "optimize_orbit",
     "optimizer_settings",
     "orbit_reward",

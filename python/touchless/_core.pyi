@@ -114,6 +114,30 @@ class MsmSystem:
 def servicer_surface_model(radius_m: float, n_spheres: int) -> tuple[np.ndarray, np.ndarray]: ...
 def charge_centre(radii: _Vec, positions_B: Any) -> np.ndarray: ...
 
+class MsmNBodyResult:
+    @property
+    def charges(self) -> list[np.ndarray]: ...
+    @property
+    def force_N(self) -> np.ndarray: ...
+    @property
+    def torque_B(self) -> np.ndarray: ...
+    @property
+    def sphere_positions_N(self) -> np.ndarray: ...
+    @property
+    def rcond(self) -> float: ...
+
+def msm_nbody(
+    radii: list[np.ndarray],
+    positions_B: list[np.ndarray],
+    r_BN_N: Any,
+    dcm_BN: list[np.ndarray],
+    phi_V: _Vec,
+    torque_point_B: Any,
+    k_c: float = 8.99e9,
+    rcond_min: float = 1e-12,
+) -> MsmNBodyResult: ...
+def dcm_BN_from_mrp(sigma_BN: _Vec) -> np.ndarray: ...
+
 class OrbitOptimizerSettings:
     field_names: ClassVar[tuple[str, ...]]
     field_info: ClassVar[tuple[tuple[str, str, str], ...]]

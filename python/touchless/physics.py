@@ -1,19 +1,22 @@
-"""Python-shaped entry points to the physics: the MSM interaction (docs/model.md §2, eqs 1-4)
-and the relative-orbit optimizer (docs/model.md §6, eq 18), with argument checks that name
-the argument (TypeError for a wrong kind of value, ValueError for a wrong shape or range).
+"""Python-shaped entry points to the physics: the MSM interaction (docs/model.md §2, eqs 1-4),
+the N-body MSM of any number of craft (docs/basilisk.md §1) and the relative-orbit optimizer
+(docs/model.md §6, eq 18), with argument checks that name the argument (TypeError for a wrong
+kind of value, ValueError for a wrong shape or range).
 """
 
 from __future__ import annotations
 
 import numbers
+import re
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from . import _core
-from ._core import MsmResult, OrbitOptimum, Scenario
+from ._core import MsmResult, OrbitOptimum, Scenario, dcm_BN_from_mrp
 
-__all__ = ["angle_deg", "msm_interaction", "optimize_orbit"]
+__all__ = ["angle_deg", "dcm_BN_from_mrp", "msm_interaction", "msm_nbody", "optimize_orbit"]
 
 
 def angle_deg(a: Any, b: Any) -> np.ndarray:
@@ -78,6 +81,104 @@ _MSM_NAMES = {
     "servicer.radius": "servicer_radius",
     "r_ST_B": "servicer_position_B",
 }
+
+
+#: The keys of one craft of msm_nbody (sigma_BN and dcm_BN: one or neither).
+_CRAFT_KEYS = ("radii", "positions_B", "r_BN_N", "sigma_BN", "dcm_BN", "phi_V", "torque_point_B")
+
+
+def _nbody_renamed(e: ValueError, attitude_key: list[str]) -> ValueError:
+    """The engine's ValueError for craft[c] with the C++ member named by msm_nbody's key
+    (``craft[1].spheres.radius[0]`` -> ``craft[1].radii[0]``, a flat position index k ->
+    ``positions_B[k // 3][k % 3]``, ``dcm_BN`` -> ``sigma_BN`` when the MRP was given)."""
+    field = getattr(e, "field", None)
+    if not isinstance(field, str):
+        return e
+    m = re.fullmatch(r"craft\[(\d+)\]\.(.*)", field)
+    if not m:
+        return e
+    c, member = int(m.group(1)), m.group(2)
+    if (p := re.fullmatch(r"spheres\.radius\[(\d+)\]", member)) is not None:
+        key = f"radii[{p.group(1)}]"
+    elif member in ("spheres.size", "spheres.radius.size"):
+        key = "radii"
+    elif (p := re.fullmatch(r"spheres\.positions\[(\d+)\]", member)) is not None:
+        k = int(p.group(1))
+        key = f"positions_B[{k // 3}][{k % 3}]"
+    elif member.startswith("spheres."):  # rows, coincident or near-coincident centres
+        key = "positions_B"
+    elif member == "dcm_BN":
+        key = attitude_key[c]
+    else:
+        key = member
+    new_field = f"craft[{c}].{key}"
+    msg = str(e)
+    new = ValueError(msg.replace(field, new_field, 1) if field in msg else f"{new_field}: {msg}")
+    new.field = new_field  # type: ignore[attr-defined]
+    return new
+
+
+def msm_nbody(
+    craft: Sequence[Mapping[str, Any]],
+    k_c: float = _core.k_coulomb,
+    rcond_min: float = 1e-12,
+) -> _core.MsmNBodyResult:
+    """MSM charges, forces and torques of any number of craft (docs/basilisk.md §1), the form
+    of Basilisk's msmForceTorque: all spheres form one conductor system, each sphere at its
+    craft's potential; each craft feels the Coulomb forces of the other craft's spheres.
+
+    ``craft``: one mapping per craft with ``radii`` [m] (n,), ``positions_B`` [m] (n, 3) from
+    its body origin in its body frame B, ``r_BN_N`` [m] (3,) the origin in the inertial frame
+    N, its attitude as ``sigma_BN`` (MRP, Basilisk's) or ``dcm_BN`` (3, 3) (neither: B = N),
+    ``phi_V`` [V] its potential, and optionally ``torque_point_B`` [m] (3,), the point the
+    torque is taken about, from the origin in B (default the origin, as Basilisk). k_c
+    [N m^2/C^2]. The result has ``charges`` [C] (a list, per craft), ``force_N`` [N]
+    (m, 3) in N and ``torque_B`` [N m] (m, 3), each in its craft's B. ValueError names the
+    craft and key (``craft[1].radii[0]``), TypeError a wrong kind of value.
+    """
+    if isinstance(craft, str | bytes | Mapping) or not isinstance(craft, Sequence):
+        raise TypeError(f"craft: expected a sequence of mappings (one per craft), got {type(craft).__name__}")
+    radii, positions, r_N, dcms, phis, points, attitude_key = [], [], [], [], [], [], []
+    for c, k in enumerate(craft):
+        name = f"craft[{c}]"
+        if not isinstance(k, Mapping):
+            raise TypeError(f"{name}: expected a mapping of {', '.join(_CRAFT_KEYS)}, got {type(k).__name__}")
+        unknown = [key for key in k if key not in _CRAFT_KEYS]
+        if unknown:
+            raise ValueError(f"{name}.{unknown[0]} = {k[unknown[0]]!r}: unknown key; known: {', '.join(_CRAFT_KEYS)}")
+        for key in ("radii", "positions_B", "r_BN_N", "phi_V"):
+            if key not in k:
+                raise ValueError(f"{name}: missing key {key}")
+        if "sigma_BN" in k and "dcm_BN" in k:
+            raise ValueError(f"{name}: sigma_BN and dcm_BN both given: give one attitude")
+        r = _real_array(f"{name}.radii", k["radii"], (None,))
+        radii.append(r)
+        positions.append(
+            _real_array(f"{name}.positions_B", k["positions_B"], (r.size, 3)) if r.size else np.zeros((0, 3))
+        )
+        r_N.append(_real_array(f"{name}.r_BN_N", k["r_BN_N"], (3,)))
+        if "sigma_BN" in k:
+            attitude_key.append("sigma_BN")
+            sigma = _real_array(f"{name}.sigma_BN", k["sigma_BN"], (3,))
+            try:
+                dcms.append(_core.dcm_BN_from_mrp(sigma))
+            except ValueError as e:
+                raise renamed(e, {"sigma_BN": f"{name}.sigma_BN"}) from None
+        else:
+            attitude_key.append("dcm_BN")
+            dcms.append(_real_array(f"{name}.dcm_BN", k.get("dcm_BN", np.eye(3)), (3, 3)))
+        phis.append(_real(f"{name}.phi_V", k["phi_V"]))
+        points.append(_real_array(f"{name}.torque_point_B", k.get("torque_point_B", (0.0, 0.0, 0.0)), (3,)))
+    m = len(radii)
+    try:
+        return _core.msm_nbody(
+            radii, positions, np.reshape(r_N, (m, 3)), dcms, np.asarray(phis, float), np.reshape(points, (m, 3)),
+            _real("k_c", k_c), _real("rcond_min", rcond_min),
+        )
+    except ValueError as e:
+        raise _nbody_renamed(e, attitude_key) from None
+    except RuntimeError as e:  # NumericalError: the result leaves the double range
+        raise ValueError(f"craft: {e}") from None
 
 
 #: C++ field names of Scenario -> optimize_orbit's arguments.
