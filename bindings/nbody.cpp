@@ -71,7 +71,11 @@ void bind_nbody(py::module_& m) {
         "dcm_BN[c] its [BN], phi_V[c] [V], torque_point_B[c] [m] (from the origin, in B). ValueError\n"
         "(.field craft[c]....) on bad input; the keyed entry point is touchless.msm_nbody.");
   m.def(
-      "dcm_BN_from_mrp", [](const Eigen::Vector3d& sigma_BN) { return dcm_BN_from_mrp(sigma_BN); },
+      "dcm_BN_from_mrp",
+      [](const Eigen::Vector3d& sigma_BN) {
+        validate_mrp(sigma_BN);
+        return dcm_BN_from_mrp(sigma_BN);
+      },
       py::arg("sigma_BN"), "[BN] of the modified Rodrigues parameters sigma_BN (Schaub & Junkins; Basilisk's attitude)");
 }
 

@@ -76,7 +76,9 @@ TEST_CASE("MRP to [BN] equals the quaternion [BN] of the same rotation", "[nbody
     // the shadow set -sigma / |sigma|^2 is the same attitude
     CHECK((dcm_BN_from_mrp(-sigma / sigma.squaredNorm()) - dcm_BN(beta)).cwiseAbs().maxCoeff() < 1e-12);
   }
-  CHECK_THROWS_AS(dcm_BN_from_mrp(Eigen::Vector3d(0, NAN, 0)), InvalidInput);
+  CHECK_THROWS_AS(validate_mrp(Eigen::Vector3d(0, NAN, 0)), InvalidInput);
+  CHECK_THROWS_AS(validate_mrp(Eigen::Vector3d(1e160, 0, 0)), InvalidInput);
+  CHECK_NOTHROW(validate_mrp(Eigen::Vector3d(1e50, 0, 0)));
 }
 
 TEST_CASE("Two craft agree with the two-body MsmInteraction to 1e-12", "[nbody][msm]") {

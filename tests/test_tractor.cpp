@@ -35,10 +35,10 @@ TEST_CASE("elements_to_rv: energy, angular momentum and the node line", "[tracto
   }
 }
 
-TEST_CASE("mrp_to_dcm is a rotation of angle 4 atan|sigma| about sigma", "[tractor]") {
+TEST_CASE("dcm_BN_from_mrp is a rotation of angle 4 atan|sigma| about sigma", "[tractor]") {
   const Vector3d s(0.1, -0.2, 0.3);
   const double angle = 4 * std::atan(s.norm());
-  const Matrix3d BN = mrp_to_dcm(s);
+  const Matrix3d BN = touchless::dcm_BN_from_mrp(s);
   const Matrix3d expected = Eigen::AngleAxisd(-angle, s.normalized()).toRotationMatrix();  // frame rotation
   CHECK((BN - expected).norm() < 1e-14);
 }

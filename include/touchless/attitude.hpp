@@ -31,13 +31,19 @@ inline Eigen::Matrix3d dcm_BN(const Quat& b) {
   return C;
 }
 
-//! Direction cosine matrix [BN] of the modified Rodrigues parameters sigma_BN (Schaub &
-//! Junkins): [BN] = I + (8 [s~]^2 - 4 (1 - s^2) [s~]) / (1 + s^2)^2. Any finite sigma
-//! (|sigma| > 1 is the shadow set of the same attitude). Basilisk's attitude convention.
-inline Eigen::Matrix3d dcm_BN_from_mrp(const Eigen::Vector3d& sigma_BN, const std::string& field = "sigma_BN") {
-  detail::require_finite_vec(field, sigma_BN);
-  const double s2 = sigma_BN.squaredNorm();
+//! Throws InvalidInput unless the modified Rodrigues parameters sigma are finite and small
+//! enough that (1 + |sigma|^2)^2 stays in double range.
+inline void validate_mrp(const Eigen::Vector3d& sigma, const std::string& field = "sigma_BN") {
+  detail::require_finite_vec(field, sigma);
+  const double s2 = sigma.squaredNorm();
   if (!std::isfinite((1.0 + s2) * (1.0 + s2))) detail::fail(field + ".norm", std::sqrt(s2), "too large");
+}
+
+//! Direction cosine matrix [BN] of the modified Rodrigues parameters sigma_BN (Schaub &
+//! Junkins eq 3.153): [BN] = I + (8 [s~]^2 - 4 (1 - s^2) [s~]) / (1 + s^2)^2. Any finite
+//! sigma (|sigma| > 1 is the shadow set of the same attitude); Basilisk's attitude convention.
+inline Eigen::Matrix3d dcm_BN_from_mrp(const Eigen::Vector3d& sigma_BN) {
+  const double s2 = sigma_BN.squaredNorm();
   Eigen::Matrix3d t;  // [s~]: t v = sigma x v
   t << 0, -sigma_BN.z(), sigma_BN.y(), sigma_BN.z(), 0, -sigma_BN.x(), -sigma_BN.y(), sigma_BN.x(), 0;
   return Eigen::Matrix3d::Identity() + (8.0 * t * t - 4.0 * (1.0 - s2) * t) / ((1.0 + s2) * (1.0 + s2));

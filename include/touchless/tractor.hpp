@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "touchless/attitude.hpp"  // dcm_BN_from_mrp
 #include "touchless/errors.hpp"
 #include "touchless/fields.hpp"
 
@@ -94,15 +95,6 @@ inline void ecc_incl(double mu, const Vector3d& r_N, const Vector3d& v_N, double
   const Vector3d e_vec = v_N.cross(h) / mu - r_N.normalized();
   e = e_vec.norm();
   i_rad = std::acos(std::clamp(h.z() / h.norm(), -1.0, 1.0));
-}
-
-//! [BN] of the modified Rodrigues parameters sigma_BN.
-inline Matrix3d mrp_to_dcm(const Vector3d& s) {
-  const double s2 = s.squaredNorm();
-  Matrix3d S;
-  S << 0, -s.z(), s.y(), s.z(), 0, -s.x(), -s.y(), s.x(), 0;
-  // [BN] = I + (8 S^2 - 4 (1 - s2) S) / (1 + s2)^2 (Schaub & Junkins, eq 3.153)
-  return Matrix3d::Identity() + (8 * S * S - 4 * (1 - s2) * S) / ((1 + s2) * (1 + s2));
 }
 
 //! g(r_T) - g(r_S) for point-mass gravity, with r_S = r_T - rho, without the cancellation of
@@ -198,7 +190,7 @@ inline TugOutput et_spherical_reference(const TugInput& in, const TugGains& g) {
   const Vector3d T_S = -in.m_S_kg * (u_S + (1 / in.m_S_kg + 1 / in.m_T_kg) * (SN * in.F_es_S_N));
   TugOutput out;
   out.thrust_N = SN.transpose() * T_S;
-  out.thrust_B = mrp_to_dcm(in.sigma_BN) * out.thrust_N;
+  out.thrust_B = dcm_BN_from_mrp(in.sigma_BN) * out.thrust_N;
   out.X = X;
   out.Xdot = Xd;
   return out;
@@ -246,7 +238,7 @@ inline TugOutput tug_thrust(const TugInput& in, const TugGains& g) {
   const Vector3d dg = relative_gravity(in.mu_m3_s2, in.r_T_N, rho);
   TugOutput out;
   out.thrust_N = in.m_S_kg * (dg + in.a_diff_N - (1 / in.m_T_kg + 1 / in.m_S_kg) * in.F_es_S_N - rho_dd);
-  out.thrust_B = mrp_to_dcm(in.sigma_BN) * out.thrust_N;
+  out.thrust_B = dcm_BN_from_mrp(in.sigma_BN) * out.thrust_N;
   const Vector3d rho_H = H.HN * rho;
   const double L = rho.norm();
   out.X = Vector3d(L, std::atan2(rho_H.x(), -rho_H.y()), std::asin(std::clamp(-rho_H.z() / L, -1.0, 1.0)));
