@@ -37,6 +37,8 @@ _DEFAULT_MASS = (1000.0, 2000.0, 3000.0)
 
 def _one(case: dict[str, Any]) -> dict[str, Any]:
     kw = {k: v for k, v in case.items() if k != "case"}
+    if kw.get("potentials") == "charging":
+        kw["days"] = 4000.0  # 1 mA in sunlight pulls at a few percent of the ideal rate
     r = tr.run(**kw)
     s = r.series
     return {
@@ -52,6 +54,7 @@ def _one(case: dict[str, Any]) -> dict[str, Any]:
         "F_es_mean_mN": float(np.mean(s["F_es_N"]) * 1e3),
         "separation_min_m": r.min_separation_m,
         "separation_max_m": r.max_separation_m,
+        "beam_power_mean_W": float(np.mean(s["beam_power_W"])),
         "wall_s": r.wall_s,
     }
 
@@ -110,6 +113,9 @@ def tractor(
     cases.append(dict(case="reference point", **ref_point))
     cases.append(dict(case="reference point, J2 + Sun + Moon + SRP", j2=True, sun=True, moon=True, srp=True,
                       **ref_point))
+    for I in (1e-3, 5e-3, 2e-2):  # the charging model's potentials (beam/emitter limits), eclipse season
+        cases.append(dict(case=f"reference point, charging {I * 1e3:g} mA", potentials="charging", beam_current_max_A=I,
+                          emitter_current_max_A=I, epoch_mjd=60754.0, **ref_point))
     n_workers = workers or os.cpu_count() or 1
     rows: list[dict[str, Any]] = []
     bar = None
@@ -188,6 +194,8 @@ def tractor(
         "days_range": [float(grid["days"].min()), float(grid["days"].max())],
         "reference_point": row_of("reference point"),
         "reference_point_perturbed": row_of("reference point, J2 + Sun + Moon + SRP"),
+        "reference_point_charging": {f"{I * 1e3:g} mA": row_of(f"reference point, charging {I * 1e3:g} mA")
+                                     for I in (1e-3, 5e-3, 2e-2)},
         "dv_T_over_ideal": float(grid["dv_T_m_s"].median()
                                  / (np.sqrt(3.986004418e14 / 42164e3) - np.sqrt(3.986004418e14 / (42164e3 + delta_a_m)))),
         "trade": trade.drop(columns=["case"]).to_dict(orient="records"),
