@@ -194,17 +194,26 @@ def load_model(name_or_path: str | os.PathLike[str], base_dir: str | os.PathLike
         )
     if path.suffix.lower() == ".csv":
         return load_basilisk_csv(path)
-    try:
-        with path.open("rb") as f:
-            data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{path}: not valid TOML: {e}") from None
-    except OSError as e:
-        raise ValueError(f"{path}: cannot read model file: {e.strerror}") from None
+    data = read_toml(path, "model file")
     model = validate_model(data, str(path))
     if "name" not in data:
         model["name"] = path.stem
     return model
+
+
+def read_toml(path: str | os.PathLike[str], what: str) -> dict[str, Any]:
+    """The table of a TOML file; ValueError names the file and the fault (not TOML, not UTF-8,
+    unreadable). ``what`` names the kind of file in the message."""
+    path = Path(path)
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{path}: not valid TOML: {e}") from None
+    except UnicodeDecodeError as e:  # TOML is UTF-8 (found by fuzzing: the message lacked the file)
+        raise ValueError(f"{path}: not valid TOML: not UTF-8 ({e.reason} at byte {e.start})") from None
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read {what}: {e.strerror}") from None
 
 
 def _default_frame(model: Any, clean: Mapping[str, Any]) -> str:

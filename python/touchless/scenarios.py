@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import difflib
 import os
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from . import _core
 from ._core import OrbitOptimizerSettings, Scenario
+from .models import read_toml
 
 __all__ = ["load_scenario", "presets", "scenario"]
 
@@ -111,15 +111,7 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     Unknown keys and bad values raise ValueError naming the file, the key and the value.
     """
     path = Path(path)
-    try:
-        with path.open("rb") as f:
-            data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{path}: not valid TOML: {e}") from None
-    except UnicodeDecodeError as e:  # TOML is UTF-8 (found by fuzzing: the message lacked the file)
-        raise ValueError(f"{path}: not valid TOML: not UTF-8 ({e.reason} at byte {e.start})") from None
-    except OSError as e:
-        raise ValueError(f"{path}: cannot read scenario file: {e.strerror}") from None
+    data = read_toml(path, "scenario file")
     preset = data.pop("preset", None)
     if preset is not None and not isinstance(preset, str):
         raise ValueError(f"{path}: preset = {preset!r}: expected a preset name, one of {', '.join(presets())}")

@@ -12,7 +12,6 @@ dict of its fields, or a TOML file with a ``[tug]`` table; keywords override any
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .models import read_toml
 from ._core import TugPhase, TugSettings, et_spherical_reference, reference_tug_scenario, tug_thrust
 
 __all__ = [
@@ -47,13 +47,7 @@ def load_settings(path: str | Path) -> TugSettings:
     ``base = "reference"`` starts from the reference simulator's scenario instead of the defaults.
     Errors name the file and the field."""
     p = Path(path)
-    try:
-        with p.open("rb") as f:
-            data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{p}: not valid TOML: {e}") from e
-    except OSError as e:
-        raise ValueError(f"{p}: cannot read: {e.strerror}") from e
+    data = read_toml(p, "tug settings file")
     data = dict(data.get("tug", data))
     try:
         return settings(data.pop("base", None), **data)
@@ -183,13 +177,7 @@ def load_mission(path: str | Path) -> tuple[TugSettings, list[TugPhase]]:
     """A mission file: the settings in ``[tug]`` (as :func:`load_settings`) and the phases as
     ``[[phase]]`` tables of TugPhase fields. Errors name the file, the phase and the field."""
     p = Path(path)
-    try:
-        with p.open("rb") as f:
-            data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{p}: not valid TOML: {e}") from e
-    except OSError as e:
-        raise ValueError(f"{p}: cannot read: {e.strerror}") from e
+    data = read_toml(p, "mission file")
     tug = dict(data.get("tug", {}))
     raw = data.get("phase", [])
     if not isinstance(raw, list) or not raw:

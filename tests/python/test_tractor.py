@@ -296,7 +296,7 @@ def test_study_tractor_small_grid(tmp_path: Path) -> None:
                            mission=False, progress=False)
     fixed, full = s["trade"]
     assert full["T_ratio_end"] < fixed["T_ratio_end"] and full["rate_km_day"] < fixed["rate_km_day"]
-    assert s["all_reached"] and s["runs"] == 4
+    assert s["all_reached"] and s["runs"] == 2 + 2 + 3  # grid, reference point (+ perturbed), 3 charging limits
     assert (tmp_path / "tractor.parquet").exists() and (tmp_path / "tractor_days.png").exists()
     # Closer is faster: the pull grows roughly as 1/L^2 (more with the mutual capacitance).
     import pandas as pd

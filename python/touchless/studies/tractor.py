@@ -190,7 +190,7 @@ def tractor(
         "delta_a_km": delta_a_m / 1e3,
         "isp_s": isp_s,
         "runs": len(df),
-        "all_reached": bool((df["status"] == "target-reached").all()),
+        "all_reached": bool((grid["status"] == "target-reached").all()),  # the ideal grid
         "days_range": [float(grid["days"].min()), float(grid["days"].max())],
         "reference_point": row_of("reference point"),
         "reference_point_perturbed": row_of("reference point, J2 + Sun + Moon + SRP"),
