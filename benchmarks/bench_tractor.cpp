@@ -63,6 +63,41 @@ void BM_Reorbit300kmAllPerturbations(benchmark::State& st) {
   run(st, s);
 }
 BENCHMARK(BM_Reorbit300kmAllPerturbations)->Unit(benchmark::kMillisecond);
+void BM_Reorbit300kmCharging5mA(benchmark::State& st) {
+  TugSettings s = reorbit_300km();
+  s.potentials = TugCharging::Charging;
+  s.beam_current_max_A = s.emitter_current_max_A = 5e-3;
+  s.days = 400;
+  run(st, s);
+}
+BENCHMARK(BM_Reorbit300kmCharging5mA)->Unit(benchmark::kMillisecond);
+
+//! The shipped fig8-removal mission (python/touchless/data/missions/fig8-removal.toml).
+void BM_Fig8RemovalMission(benchmark::State& st) {
+  TugSettings s;
+  s.target_model = TugTarget::BoxAndPanel;
+  s.target_mass_kg = 3000;
+  s.servicer_radius_m = 2;
+  s.omega0_B_deg_s = Vector3d(0.9, 1.7, -0.6);
+  s.rho0_H_m = Vector3d(0, -15, 0);
+  s.isp_s = 3000;
+  s.output_step_s = 3600;
+  std::vector<TugPhase> ph(3);
+  ph[0].name = "detumble", ph[0].kind = PhaseKind::Detumble, ph[0].L_r_m = 15, ph[0].phi_S_V = 20e3;
+  ph[0].phi_T_V = -20e3, ph[0].potential_law = TugPotential::Switch, ph[0].T_ratio = 0.01, ph[0].max_days = 30;
+  ph[1].name = "transfer", ph[1].kind = PhaseKind::Transfer, ph[1].L_r_m = 15, ph[1].phi_S_V = 0, ph[1].phi_T_V = 0;
+  ph[1].max_days = 0.5;
+  ph[2].name = "tug", ph[2].kind = PhaseKind::Tug, ph[2].L_r_m = 15, ph[2].phi_S_V = 25e3, ph[2].phi_T_V = -25e3;
+  ph[2].delta_a_m = 300e3, ph[2].max_days = 400, ph[2].requires_detumbled = true;
+  double days = 0;
+  for (auto _ : st) {
+    const TugResult r = run_mission(s, ph);
+    days = r.t_end_s / 86400;
+    benchmark::DoNotOptimize(r.delta_a_m);
+  }
+  st.counters["days"] = days;
+}
+BENCHMARK(BM_Fig8RemovalMission)->Unit(benchmark::kMillisecond)->Iterations(1);
 }  // namespace
 
 BENCHMARK_MAIN();
