@@ -12,7 +12,7 @@
 # .ci/asan_reports.py fails on any leak whose stack has a touchless frame; the remaining
 # leaks (the interpreter's own) are counted and ignored. Any ASan/UBSan error fails.
 # Left out by default (checked on this machine):
-#  - the boundary-element tests (test_fields*.py, test_study_fidelity.py, the README's fields
+#  - the boundary-element tests (test_fields*.py, test_study_fidelity.py, the guide's fields
 #    snippet): bempp-cl and touchless.fields.response JIT-compile with numba. numba runs under
 #    the preloaded ASan, but one tiny njit function took 35 s instead of 2.8 s and left 1,652
 #    leak records of llvmlite's LLVM; the suite's bempp JIT (about 30 s unsanitized) would
@@ -74,7 +74,7 @@ print('sanitize-python: touchless._core from', c.__file__)"
 status=0
 default_args=(tests/python --ignore=tests/python/test_fields.py --ignore=tests/python/test_fields_fit.py
   --ignore=tests/python/test_study_fidelity.py --ignore=tests/python/test_viewer.py
-  --deselect=tests/python/test_readme.py::test_readme_fields_snippet_runs)
+  --deselect=tests/python/test_readme.py::test_guide_fields_snippet_runs)
 [ $# -gt 0 ] || set -- "${default_args[@]}"
 "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$@" || status=$?
 unset LD_PRELOAD

@@ -357,4 +357,15 @@ py::tuple field_names_of() {
   return py::tuple(out);
 }
 
+//! The (name, kind, doc) of every field of a struct's list, in order (as Scenario.field_info).
+template <class S>
+py::tuple field_info_of() {
+  py::list out;
+  visit_members(FieldTag<S>{}, [&out](const char* name, auto pm, const char* doc) {
+    using T = std::remove_reference_t<decltype(std::declval<S>().*pm)>;
+    out.append(py::make_tuple(name, detail::kind<T>(), doc));
+  });
+  return py::tuple(out);
+}
+
 }  // namespace touchless::python

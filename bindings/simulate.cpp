@@ -9,6 +9,8 @@
 //    .partial (completed False, error "cancelled at t = ... s").
 //  - A callback returning False (not None) cancels: simulate returns the partial Result.
 #include <exception>
+#include <type_traits>
+#include <utility>
 #include <optional>
 
 #include "bindings.hpp"
@@ -53,48 +55,24 @@ Result simulate_python(const Scenario& scenario_in, const py::object& progress) 
 }  // namespace
 
 void bind_simulate(py::module_& m) {
-  py::class_<Result>(m, "Result",
-                     "Time histories of one run on the output grid (docs/model.md §3-§4) and run statistics.\n"
-                     "Arrays are copies: shape (n,) or (n, 3) etc., row per output sample.")
-      .def_property_readonly(
-          "t", [](const Result& r) { return Eigen::VectorXd(r.t_s); }, "[s] output times")
-      .def_property_readonly(
-          "omega_BN_B", [](const Result& r) { return Series3(r.omega_BN_B); }, "[rad/s] body rate omega_B/N in B")
-      .def_property_readonly(
-          "quat_BN", [](const Result& r) { return Series4(r.quat_BN); }, "Euler parameters beta_BN, scalar first")
-      .def_property_readonly(
-          "H_N", [](const Result& r) { return Series3(r.H_N); }, "[N m s] inertial angular momentum [NB] I omega")
-      .def_property_readonly(
-          "T", [](const Result& r) { return Eigen::VectorXd(r.T_J); }, "[J] rotational kinetic energy (eq 9)")
-      .def_property_readonly(
-          "r_H", [](const Result& r) { return Series3(r.r_H_m); },
-          "[m] servicer position relative to the target CM, Hill frame")
-      .def_property_readonly(
-          "v_H", [](const Result& r) { return Series3(r.v_H_m_s); }, "[m/s] servicer velocity, Hill frame")
-      .def_property_readonly(
-          "phi_S", [](const Result& r) { return Eigen::VectorXd(r.phi_S_V); }, "[V] servicer potential (held value)")
-      .def_property_readonly(
-          "phi_S_achieved", [](const Result& r) { return Eigen::VectorXd(r.phi_S_achieved_V); },
-          "[V] achieved servicer potential (charging on; else phi_S)")
-      .def_property_readonly(
-          "phi_T_achieved", [](const Result& r) { return Eigen::VectorXd(r.phi_T_achieved_V); },
-          "[V] achieved target potential (charging on; else phi_T_V)")
-      .def_property_readonly(
-          "phi_S_read", [](const Result& r) { return Eigen::VectorXd(r.phi_S_read_V); },
-          "[V] servicer potential as the controller read it (sensing_*; else phi_S_achieved)")
-      .def_property_readonly(
-          "phi_T_read", [](const Result& r) { return Eigen::VectorXd(r.phi_T_read_V); },
-          "[V] target potential as the controller read it (sensing_*; else phi_T_achieved)")
-      .def_property_readonly(
-          "charging_transition", [](const Result& r) { return Eigen::VectorXd(r.charging_transition_s); },
-          "[s] transition time of the start and of each switch (charging on; -1: not settled)")
-      .def_property_readonly(
-          "dV", [](const Result& r) { return Eigen::VectorXd(r.dV_m_s); }, "[m/s] accumulated thrust Delta-V")
-      .def_property_readonly(
-          "X", [](const Result& r) { return Series6(r.X_m); }, "[m] osculating LROE (eq 13)")
-      .def_property_readonly(
-          "X_r", [](const Result& r) { return Vector6d(r.X_r_m); }, "[m] reference LROE used")
-      .def_readonly("scenario", &Result::scenario, "the scenario that was run")
+  py::class_<Result> cls(m, "Result",
+                         "Time histories of one run on the output grid (docs/model.md §3-§4) and run statistics.\n"
+                         "Arrays are copies: shape (n,) or (n, 3) etc., row per output sample.");
+  // The arrays from the one list (visit_arrays in simulator.hpp); array_info carries it to
+  // touchless.result: (name, cpp_name, rows, column labels, unit, description).
+  py::list array_info;
+  visit_arrays([&](const char* name, const char* cpp_name, auto pm, ArrayRows rows, const char* columns,
+                   const char* unit, const char* description) {
+    using T = std::remove_reference_t<decltype(std::declval<Result>().*pm)>;
+    const std::string doc = std::string("[") + unit + "] " + description;
+    cls.def_property_readonly(name, [pm](const Result& r) { return T(r.*pm); }, doc.c_str());
+    const char* rows_name = rows == ArrayRows::Samples ? "sample" : rows == ArrayRows::Once ? "once" : "transition";
+    py::list labels;
+    for (const auto& label : py::str(columns).attr("split")()) labels.append(label);
+    array_info.append(py::make_tuple(name, cpp_name, rows_name, py::tuple(labels), unit, description));
+  });
+  cls.attr("array_info") = py::tuple(array_info);
+  cls.def_readonly("scenario", &Result::scenario, "the scenario that was run")
       .def_readonly("completed", &Result::completed, "True when the run reached its final time")
       .def_readonly("error", &Result::error, "why the run stopped early ('' when completed)")
       .def_readonly("warnings", &Result::warnings,
@@ -105,6 +83,8 @@ void bind_simulate(py::module_& m) {
       .def("__len__", &Result::size);
 
   m.attr("stats_field_names") = field_names_of<RunStats>();
+  m.attr("stats_field_info") = field_info_of<RunStats>();
+  m.attr("stats_defaults") = fields_dict(RunStats{});
 
   m.def("simulate", &simulate_python, py::arg("scenario"), py::arg("progress") = py::none(),
         "Runs the scenario (docs/model.md §3-§5; resolves the optimized orbit of §6 first). The GIL\n"

@@ -23,18 +23,29 @@ double target_bounding_radius_m(const Scenario& s) {
   return bound;
 }
 
-double min_reference_separation_m(const Vector6d& X, double n, double duration_s, double* t_min_s) {
+namespace {
+//! The samples both scans of the reference orbit use: m + 1 times k span / m, k = 0..m.
+struct OrbitSampling {
+  double span_s;
+  long m;
+};
+OrbitSampling reference_sampling(const Vector6d& X, double n, double duration_s) {
   const double period = 2 * M_PI / n;
   // Without drift the orbit repeats after one period; with drift the whole run counts.
   const double span = X[2] == 0.0 ? std::min(period, duration_s) : duration_s;
+  // 360 samples per period, at most 2e5 in all.
+  return {span, std::clamp<long>(static_cast<long>(std::ceil(span / period * 360)), 360, 200000)};
+}
+}  // namespace
+
+double min_reference_separation_m(const Vector6d& X, double n, double duration_s, double* t_min_s) {
+  const auto [span, m] = reference_sampling(X, n, duration_s);
   const auto dist = [&](double t) {
     Eigen::Vector3d r, v;
     lroe_to_rv(X, n, t, r, v);
     return r.norm();
   };
-  // 360 samples per period (at most 2e5 in all), then golden-section search on the
-  // bracket around the smallest sample.
-  const long m = std::clamp<long>(static_cast<long>(std::ceil(span / period * 360)), 360, 200000);
+  // The samples, then golden-section search on the bracket around the smallest one.
   const double h = span / m;
   long k_best = 0;
   double d_best = dist(0.0);
@@ -59,9 +70,7 @@ double min_reference_separation_m(const Vector6d& X, double n, double duration_s
 //! The largest |r| [m] of the reference orbit over the run, on the sampling of
 //! min_reference_separation_m (NaN if a position is not finite).
 double max_reference_distance_m(const Vector6d& X, double n, double duration_s) {
-  const double period = 2 * M_PI / n;
-  const double span = X[2] == 0.0 ? std::min(period, duration_s) : duration_s;
-  const long m = std::clamp<long>(static_cast<long>(std::ceil(span / period * 360)), 360, 200000);
+  const auto [span, m] = reference_sampling(X, n, duration_s);
   double d_max = 0;
   for (long k = 0; k <= m; ++k) {
     Eigen::Vector3d r, v;

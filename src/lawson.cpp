@@ -161,13 +161,13 @@ class LawsonDp5 final : public Integrator {
   }
   long steps() const override { return steps_; }
   std::string failure(int flag, const std::string& why) const override {
-    const char* name = flag == kRhsFail ? "RHS_FAIL" : flag == kTooSmall ? "STEP_TOO_SMALL" : "ERR_FAILURE";
+    const char* name = flag == kRhsFail ? "RHS_FAIL" : flag == kTooSmall ? "STEP_TOO_SMALL" : "UNKNOWN";
     return std::string(name) + " (flag " + std::to_string(flag) + ")" + (why.empty() ? "" : ": " + why);
   }
   const char* name() const override { return "lawson-dp5"; }
 
  private:
-  static constexpr int kRhsFail = -8, kTooSmall = -3, kErrFail = -4;
+  static constexpr int kRhsFail = -8, kTooSmall = -3;
 
   void restart_state(double t, const State& y) {
     t_ = t, y_ = y;

@@ -92,14 +92,17 @@ struct PotentialSchedule {
     const double d = t - t0_s;
     if (!(d > 0)) return phi_V[0];
     if (d >= dt_s[kNodes - 1]) return phi_V[kNodes - 1];
-    int lo = 0, hi = kNodes - 1;  // dt_s[lo] <= d < dt_s[hi]
-    while (hi - lo > 1) {
-      const int mid = (lo + hi) / 2;
-      (dt_s[mid] <= d ? lo : hi) = mid;
-    }
+    // The right-hand side asks at the stages of one step, close to the last time asked: walk
+    // from the last interval (the same unique one a bisection finds, dt_s[lo] <= d < dt_s[lo + 1]).
+    int lo = cursor_ < kNodes - 1 ? cursor_ : kNodes - 2;
+    while (lo > 0 && dt_s[lo] > d) --lo;
+    while (dt_s[lo + 1] <= d) ++lo;
+    cursor_ = lo;
+    const int hi = lo + 1;
     const double w = (d - dt_s[lo]) / (dt_s[hi] - dt_s[lo]);
     return (1 - w) * phi_V[lo] + w * phi_V[hi];
   }
+  mutable int cursor_ = 0;  //!< interval of the last at(): a lookup cache, not state
 
   // Scenario::charging_transitions == "averaged" (docs/charging.md §10): while the window
   // [t0, t0 + horizon] is open the right-hand side takes, instead of phi(t) phi(t)^T, the

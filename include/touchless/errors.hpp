@@ -1,6 +1,6 @@
 #pragma once
 // Error types of touchless. Every invalid input raises an exception whose message
-// names the field and the offending value (see README "Errors").
+// names the field and the offending value (see docs/guide.md §9, "Errors").
 #include <Eigen/Core>
 #include <cmath>
 #include <sstream>

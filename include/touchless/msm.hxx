@@ -20,7 +20,7 @@ Eigen::Matrix<double, N, N> self_elastance(const SphereSet<N>& s) {
 }
 
 // Error paths of MsmInteraction::evaluate, out of line and cold so that the hot path stays
-// small. Messages name the field and the offending value (README "Errors").
+// small. Messages name the field and the offending value (docs/guide.md §9, "Errors").
 [[noreturn]] [[gnu::cold]] [[gnu::noinline]] inline void throw_nonfinite_input(const Eigen::Vector3d& r_ST_B,
                                                                               double phi_S, double phi_T) {
   require_finite_vec("r_ST_B", r_ST_B);

@@ -115,6 +115,44 @@ struct Result {
   Eigen::Index size() const { return t_s.size(); }
 };
 
+//! How many rows an array of a Result has: one per output sample, one in all (X_r), or one
+//! per charging transition.
+enum class ArrayRows { Samples, Once, Transitions };
+
+//! The arrays of a Result, listed once: v(name, cpp_name, &Result::member, rows, columns,
+//! unit, description) with the short name of Python and the files, the member's C++ name
+//! (unit suffixed), the column labels of a matrix ("" for a vector) and the unit ("1":
+//! dimensionless). The bindings generate Result's array properties and
+//! touchless.result.ARRAYS (HDF5 and CSV columns, their units and descriptions) from it.
+template <class V>
+void visit_arrays(V&& v) {
+  using R = Result;
+  using A = ArrayRows;
+  v("t", "t_s", &R::t_s, A::Samples, "", "s", "output time");
+  v("omega_BN_B", "omega_BN_B", &R::omega_BN_B, A::Samples, "x y z", "rad/s", "body rate omega_B/N in B components");
+  v("quat_BN", "quat_BN", &R::quat_BN, A::Samples, "0 1 2 3", "1", "Euler parameters beta_BN, scalar first");
+  v("H_N", "H_N", &R::H_N, A::Samples, "x y z", "N m s", "inertial angular momentum [NB] I omega");
+  v("T", "T_J", &R::T_J, A::Samples, "", "J", "rotational kinetic energy 1/2 omega^T I omega (eq 9)");
+  v("r_H", "r_H_m", &R::r_H_m, A::Samples, "x y z", "m", "servicer position relative to the target CM, Hill frame");
+  v("v_H", "v_H_m_s", &R::v_H_m_s, A::Samples, "x y z", "m/s",
+    "servicer velocity relative to the target CM, Hill frame");
+  v("phi_S", "phi_S_V", &R::phi_S_V, A::Samples, "", "V", "servicer potential (held value)");
+  v("phi_S_achieved", "phi_S_achieved_V", &R::phi_S_achieved_V, A::Samples, "", "V",
+    "servicer potential achieved by the charging dynamics (charging off: phi_S)");
+  v("phi_T_achieved", "phi_T_achieved_V", &R::phi_T_achieved_V, A::Samples, "", "V",
+    "target potential achieved by the charging dynamics (charging off: phi_T_V)");
+  v("phi_S_read", "phi_S_read_V", &R::phi_S_read_V, A::Samples, "", "V",
+    "servicer potential as the controller read it (sensing_*; exact: phi_S_achieved)");
+  v("phi_T_read", "phi_T_read_V", &R::phi_T_read_V, A::Samples, "", "V",
+    "target potential as the controller read it (sensing_*; exact: phi_T_achieved)");
+  v("dV", "dV_m_s", &R::dV_m_s, A::Samples, "", "m/s", "accumulated thrust Delta-V");
+  v("X", "X_m", &R::X_m, A::Samples, "A1 A2 x_off y_off B1 B2", "m",
+    "osculating LROE [A1, A2, x_off, y_off, B1, B2] (eq 13)");
+  v("X_r", "X_r_m", &R::X_r_m, A::Once, "A1 A2 x_off y_off B1 B2", "m", "reference LROE (eq 13)");
+  v("charging_transition", "charging_transition_s", &R::charging_transition_s, A::Transitions, "", "s",
+    "settling time of each charging transition, the start and every switch (charging on; -1: not settled)");
+}
+
 //! A run that failed: the message names the time and the cause; partial() holds the
 //! history up to the failure.
 class SimulationError : public NumericalError {

@@ -153,6 +153,8 @@ def reproduce(
     if settings.progress:
         from tqdm.auto import tqdm
 
+        from ._progress import bar_disable
+
         for i, name in enumerate(RUNS):
             h = overrides.get("hours", scenario(name).hours)
             bars[name] = tqdm(
@@ -160,7 +162,7 @@ def reproduce(
                 unit="h",
                 desc=f"{name:8s}",
                 position=i,
-                disable=None,
+                disable=bar_disable(True),
                 leave=True,
                 bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.0f} h [{elapsed}]",
             )

@@ -112,6 +112,8 @@ def msm_interaction(
     spheres raise ValueError.
     """
     radii = _real_array("target_radii", target_radii, (None,))
+    if radii.size == 0:  # else the shape check below would blame target_positions_B
+        raise ValueError(f"target_radii = {radii.tolist()}: need at least one sphere (an MSM model has one or more)")
     positions = _real_array("target_positions_B", target_positions_B, (radii.size, 3))
     servicer = _real_array("servicer_position_B", servicer_position_B, (3,))
     radius = _real("servicer_radius", servicer_radius)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import field, make_dataclass
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
@@ -16,41 +16,23 @@ from ._core import Scenario, SimulationError
 
 __all__ = ["GeometryWarning", "Result", "ResultFileError", "load", "run"]
 
-#: Array fields of a Result: name -> (units, description).
-ARRAYS: dict[str, tuple[str, str]] = {
-    "t": ("s", "output time"),
-    "omega_BN_B": ("rad/s", "body rate omega_B/N in B components"),
-    "quat_BN": ("1", "Euler parameters beta_BN, scalar first"),
-    "H_N": ("N m s", "inertial angular momentum [NB] I omega"),
-    "T": ("J", "rotational kinetic energy 1/2 omega^T I omega (eq 9)"),
-    "r_H": ("m", "servicer position relative to the target CM, Hill frame"),
-    "v_H": ("m/s", "servicer velocity relative to the target CM, Hill frame"),
-    "phi_S": ("V", "servicer potential (held value)"),
-    "phi_S_achieved": ("V", "servicer potential achieved by the charging dynamics (charging off: phi_S)"),
-    "phi_T_achieved": ("V", "target potential achieved by the charging dynamics (charging off: phi_T_V)"),
-    "phi_S_read": ("V", "servicer potential as the controller read it (sensing_*; exact: phi_S_achieved)"),
-    "phi_T_read": ("V", "target potential as the controller read it (sensing_*; exact: phi_T_achieved)"),
-    "dV": ("m/s", "accumulated thrust Delta-V"),
-    "X": ("m", "osculating LROE [A1, A2, x_off, y_off, B1, B2] (eq 13)"),
-    "X_r": ("m", "reference LROE (eq 13)"),
-}
+#: The arrays of a Result, from the engine's one list (visit_arrays in
+#: include/touchless/simulator.hpp): (name, C++ name, rows, column labels, unit, description),
+#: rows "sample" (one per output sample), "once" (X_r) or "transition" (charging_transition).
+ARRAY_INFO: tuple[tuple[str, str, str, tuple[str, ...], str, str], ...] = tuple(_core.Result.array_info)
+
+#: The arrays saved as datasets and CSV columns: name -> (units, description).
+ARRAYS: dict[str, tuple[str, str]] = {n: (u, d) for n, _, rows, _, u, d in ARRAY_INFO if rows != "transition"}
 
 #: The C++ names of the arrays (units in the name, as in the engine's Result), accepted
 #: as attributes of :class:`Result`: C++ name -> the short name used here and in files.
-UNIT_NAMES: dict[str, str] = {
-    "t_s": "t",
-    "T_J": "T",
-    "r_H_m": "r_H",
-    "v_H_m_s": "v_H",
-    "phi_S_V": "phi_S",
-    "phi_S_achieved_V": "phi_S_achieved",
-    "phi_T_achieved_V": "phi_T_achieved",
-    "phi_S_read_V": "phi_S_read",
-    "phi_T_read_V": "phi_T_read",
-    "dV_m_s": "dV",
-    "X_m": "X",
-    "X_r_m": "X_r",
-}
+UNIT_NAMES: dict[str, str] = {cpp: n for n, cpp, *_ in ARRAY_INFO if cpp != n}
+
+#: Column labels of the matrices (name -> labels) and the rows of every array (name -> rows).
+_LABELS: dict[str, tuple[str, ...]] = {n: tuple(cols) for n, _, _, cols, _, _ in ARRAY_INFO if cols}
+_ROWS: dict[str, str] = {n: rows for n, _, rows, *_ in ARRAY_INFO}
+#: Units and description of charging_transition, the one array with a row per transition.
+(_TRANSITION,) = [(u, d) for n, _, rows, _, u, d in ARRAY_INFO if rows == "transition"]
 
 #: Arrays that files written before they existed lack; load() fills them from the commanded values.
 _OPTIONAL_ARRAYS = ("phi_S_achieved", "phi_T_achieved", "phi_S_read", "phi_T_read")
@@ -67,48 +49,25 @@ class GeometryWarning(UserWarning):
     :func:`run` issues one per engine warning; they are also in ``Result.warnings``."""
 
 
-@dataclass(eq=False)
-class Result:
+class _ResultBase:
     """Time histories of one run on the output grid (docs/model.md §3-§4).
 
-    Arrays (numpy, one row per output sample): t [s], omega_BN_B [rad/s] (n, 3), quat_BN
-    (n, 4), H_N [N m s] (n, 3), T [J], r_H [m] (n, 3), v_H [m/s] (n, 3), phi_S [V],
-    phi_S_achieved, phi_T_achieved [V] (the potentials the charging dynamics reached; with
-    charging off the commanded ones), phi_S_read, phi_T_read [V] (what the controller read:
-    with sensing errors, docs/charging.md §11; else the achieved ones), dV [m/s], X [m] (n, 6) and the reference X_r [m] (6,);
-    charging_transition [s], one per propagated transition (t = 0 and each switch; -1: not
-    settled; empty with charging off). ``completed`` is False for a partial result
-    (``error`` says why); ``stats`` holds the integrator statistics.
+    Arrays (numpy, one row per output sample; the list is ``ARRAYS``, from the engine): t [s],
+    omega_BN_B [rad/s] (n, 3), quat_BN (n, 4), H_N [N m s] (n, 3), T [J], r_H [m] (n, 3), v_H
+    [m/s] (n, 3), phi_S [V], phi_S_achieved, phi_T_achieved [V] (the potentials the charging
+    dynamics reached; with charging off the commanded ones), phi_S_read, phi_T_read [V] (what
+    the controller read: with sensing errors, docs/charging.md §11; else the achieved ones),
+    dV [m/s], X [m] (n, 6) and the reference X_r [m] (6,); charging_transition [s], one per
+    propagated transition (t = 0 and each switch; -1: not settled; empty with charging off).
+    ``completed`` is False for a partial result (``error`` says why); ``stats`` holds the
+    integrator statistics; ``warnings`` the engine's warnings about the run (a close contact
+    geometry), saved with the result.
     """
-
-    scenario: Scenario
-    t: np.ndarray
-    omega_BN_B: np.ndarray
-    quat_BN: np.ndarray
-    H_N: np.ndarray
-    T: np.ndarray
-    r_H: np.ndarray
-    v_H: np.ndarray
-    phi_S: np.ndarray
-    phi_S_achieved: np.ndarray
-    phi_T_achieved: np.ndarray
-    phi_S_read: np.ndarray
-    phi_T_read: np.ndarray
-    dV: np.ndarray
-    X: np.ndarray
-    X_r: np.ndarray
-    completed: bool = False
-    error: str = ""
-    stats: dict[str, Any] = field(default_factory=dict)
-    #: Warnings of the engine about the run (a close contact geometry), saved with the result.
-    warnings: list[str] = field(default_factory=list)
-    #: [s] settling time of each propagated charging transition (docs/charging.md §10).
-    charging_transition: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     array_fields: ClassVar[tuple[str, ...]] = tuple(ARRAYS)
 
     @classmethod
-    def from_core(cls, r: _core.Result) -> Result:
+    def from_core(cls, r: _core.Result) -> Any:
         """Copies a ``touchless._core.Result`` into numpy arrays."""
         return cls(
             scenario=r.scenario,
@@ -137,14 +96,34 @@ class Result:
         """[deg/s] body rates omega_BN_B."""
         return np.asarray(np.degrees(self.omega_BN_B))
 
-    def __repr__(self) -> str:
+    def _summary(self) -> dict[str, str]:
+        """The run at a glance: name, horizon, T/T0, Delta-V, switches, wall time, state."""
         state = "completed" if self.completed else f"partial: {self.error}"
-        if len(self) == 0:
-            return f"Result({self.name!r}, 0 samples, {state})"
-        return (
-            f"Result({self.name!r}, {len(self)} samples, {self.hours[0]:g}-{self.hours[-1]:g} h, {state}, "
-            f"T {self.T[0]:.4g} -> {self.T[-1]:.4g} J, dV {self.dV[-1]:.4g} m/s)"
-        )
+        out = {"name": repr(self.name), "samples": str(len(self))}
+        if len(self):
+            out["horizon"] = f"{self.hours[-1]:g} h"
+            out["T/T0"] = f"{self.T[-1] / self.T[0]:.4g}" if self.T[0] > 0 else "-"
+            out["ΔV"] = f"{self.dV[-1]:.4g} m/s"
+        if "switches" in self.stats:
+            out["switches"] = str(self.stats["switches"])
+        if "wall_s" in self.stats:
+            out["wall"] = f"{self.stats['wall_s']:.3g} s"
+        out["state"] = state
+        return out
+
+    def __repr__(self) -> str:
+        d = self._summary()
+        name = d.pop("name")
+        return f"Result({name}, " + ", ".join(v if k == "state" else f"{k} {v}" for k, v in d.items()) + ")"
+
+    def _repr_html_(self) -> str:
+        """A one-row table in a notebook."""
+        import html
+
+        d = self._summary()
+        head = "".join(f"<th>{html.escape(k)}</th>" for k in d)
+        row = "".join(f"<td>{html.escape(v)}</td>" for v in d.values())
+        return f"<table><tr><th></th>{head}</tr><tr><td><b>Result</b></td>{row}</tr></table>"
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Writes the result to HDF5: one dataset per array with attributes ``units`` and
@@ -172,8 +151,7 @@ class Result:
             messages = np.array([str(w) for w in self.warnings], dtype=object).reshape(-1)
             f.create_dataset("warnings", data=messages, dtype=h5py.string_dtype())
             ds = f.create_dataset("charging_transition", data=np.asarray(self.charging_transition, dtype=np.float64))
-            ds.attrs["units"] = "s"
-            ds.attrs["description"] = "settling time of each charging transition (-1: not settled)"
+            ds.attrs["units"], ds.attrs["description"] = _TRANSITION
             stats = f.create_group("stats")
             for key, value in self.stats.items():
                 stats.attrs[key] = value
@@ -188,16 +166,8 @@ class Result:
         column with its units; values with 17 significant digits (exact)."""
         columns: list[str] = []
         blocks: list[np.ndarray] = []
-        suffixes = {
-            "omega_BN_B": ("x", "y", "z"),
-            "quat_BN": ("0", "1", "2", "3"),
-            "H_N": ("x", "y", "z"),
-            "r_H": ("x", "y", "z"),
-            "v_H": ("x", "y", "z"),
-            "X": ("A1", "A2", "x_off", "y_off", "B1", "B2"),
-        }
         for name, (units, _) in ARRAYS.items():
-            if name == "X_r":
+            if _ROWS[name] == "once":
                 continue
             a = np.asarray(getattr(self, name), dtype=np.float64)
             unit = "" if units == "1" else f" [{units}]"
@@ -205,12 +175,35 @@ class Result:
                 columns.append(name + unit)
                 blocks.append(a[:, None])
             else:
-                columns += [f"{name}_{s}{unit}" for s in suffixes[name]]
+                columns += [f"{name}_{s}{unit}" for s in _LABELS[name]]
                 blocks.append(a)
         path = Path(path)
         data = np.hstack(blocks) if blocks else np.empty((0, 0))
         np.savetxt(path, data, delimiter=",", header=",".join(columns), comments="", fmt="%.17g")
         return path
+
+
+
+if TYPE_CHECKING:
+    Result = _ResultBase
+else:
+    # The dataclass's fields: the scenario, every array of the engine's list, then the rest.
+    Result = make_dataclass(
+        "Result",
+        [
+            ("scenario", Scenario),
+            *[(name, np.ndarray) for name in ARRAYS],
+            ("completed", bool, field(default=False)),
+            ("error", str, field(default="")),
+            ("stats", dict, field(default_factory=dict)),
+            ("warnings", list, field(default_factory=list)),
+            ("charging_transition", np.ndarray, field(default_factory=lambda: np.zeros(0))),
+        ],
+        bases=(_ResultBase,),
+        eq=False,
+        repr=False,  # _ResultBase's summary, not every array
+        namespace={"__module__": __name__, "__doc__": _ResultBase.__doc__},
+    )
 
 
 def _flatten(d: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
@@ -318,7 +311,8 @@ def load(path: str | os.PathLike[str]) -> Result:
                 arrays["phi_S_read"] = arrays["phi_S_achieved"].copy()
                 arrays["phi_T_read"] = arrays["phi_T_achieved"].copy()
             for name, a in arrays.items():
-                want = (6,) if name == "X_r" else (n, _COLUMNS[name]) if name in _COLUMNS else (n,)
+                cols = len(_LABELS.get(name, ()))
+                want = (cols,) if _ROWS[name] == "once" else (n, cols) if cols else (n,)
                 if a.shape != want:
                     raise ResultFileError(f"{path}: dataset {name!r} has shape {a.shape}, expected {want}")
             if not isinstance(f["stats"], h5py.Group):
@@ -364,15 +358,12 @@ def load(path: str | os.PathLike[str]) -> Result:
 
 
 def _unit_alias(short: str) -> property:
-    return property(lambda self: getattr(self, short), doc=f"the array {short} ({ARRAYS[short][0]}), C++ name")
+    unit = next(u for n, _, _, _, u, _ in ARRAY_INFO if n == short)
+    return property(lambda self: getattr(self, short), doc=f"the array {short} ({unit}), C++ name")
 
 
 for _cpp, _short in UNIT_NAMES.items():
     setattr(Result, _cpp, _unit_alias(_short))
-
-
-#: Columns of the two-dimensional arrays (the others are one value per sample; X_r is (6,)).
-_COLUMNS = {"omega_BN_B": 3, "quat_BN": 4, "H_N": 3, "r_H": 3, "v_H": 3, "X": 6}
 
 
 def _dataset(f: Any, name: str, path: Path) -> np.ndarray:
@@ -416,12 +407,14 @@ class _Progress:
         if progress is True or progress in ("force", "always"):
             from tqdm.auto import tqdm
 
+            from ._progress import bar_disable
+
             self.bar = tqdm(
                 total=float(scenario.hours),
                 unit="h",
                 desc=scenario.name,
-                # True: only on a terminal (no bar in CI logs) and only for runs over ~2 s.
-                disable=None if progress is True else False,
+                # True: only on a terminal or in a notebook (no bar in CI logs), for runs over ~2 s.
+                disable=bar_disable(progress),
                 delay=2.0 if progress is True else 0.0,
                 bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.0f} h [{elapsed}<{remaining}]",
             )

@@ -137,3 +137,18 @@ def optimizer_settings(**fields: Any) -> OrbitOptimizerSettings:
     """OrbitOptimizerSettings from keyword fields (r_star_m, upper_bound_m, samples,
     starts, seed, xtol_rel, max_evals); ValueError for unknown names or bad values."""
     return OrbitOptimizerSettings.from_dict(fields)
+
+
+def _scenario_html(self: Scenario) -> str:
+    """A notebook's view of a scenario: name, horizon, and every field that differs from the
+    defaults (as the exact ``repr``, which lists the same fields), one row each."""
+    import html
+
+    d, d0 = self.to_dict(), Scenario().to_dict()
+    rows = [("name", repr(self.name)), ("hours", f"{self.hours:g} h")]
+    rows += [(k, repr(v)) for k, v in d.items() if k not in ("name", "hours") and v != d0[k]]
+    body = "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>" for k, v in rows)
+    return f"<table><tr><th colspan=2>Scenario</th></tr>{body}</table>"
+
+
+Scenario._repr_html_ = _scenario_html  # type: ignore[attr-defined]

@@ -1,4 +1,4 @@
-# libFuzzer targets (option TOUCHLESS_FUZZ; see tests/fuzz/README section in the top README
+# libFuzzer targets (option TOUCHLESS_FUZZ; see docs/engine.md §4, "Fuzzing and sanitizers",
 # and tests/fuzz/campaign.sh). Each links libFuzzer's main.
 foreach(target fuzz_msm fuzz_simulate)
   add_executable(${target} ${target}.cpp)

@@ -131,6 +131,7 @@ def test_ctrl_c_saves_partial(tmp_path):
     assert 0 < r.t[-1] < 2000 * 3600
 
 
+@pytest.mark.slow
 def test_paper_writes_every_figure(tmp_path):
     p = cli("paper", str(tmp_path), "--hours", "0.5", "--no-progress")
     assert p.returncode == 0, p.stderr

@@ -167,6 +167,7 @@ def test_shipped_graded_surface_models_meet_the_targets_on_the_bem_check_set(tar
     assert _band_errors(eq, ds, 32)["dL"][1] > 2 * _band_errors(m, ds, 32)["dL"][1]
 
 
+@pytest.mark.slow
 def test_graded_surface_msm_rebuilds_the_shipped_model_from_the_fit_set() -> None:
     from touchless import models
 

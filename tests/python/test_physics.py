@@ -94,8 +94,10 @@ def test_box_and_panel_interaction_properties():
         (
             {"target_radii": [], "target_positions_B": np.zeros((0, 3))},
             ValueError,
-            "target_radii = 0: need at least one sphere",
+            "target_radii = []: need at least one sphere",
         ),
+        # An empty model is the radii's fault, not the positions' shape (0, 3) against (0,).
+        ({"target_radii": [], "target_positions_B": []}, ValueError, "target_radii = []: need at least one sphere"),
         ({"target_radii": [-1.0]}, ValueError, "target_radii[0] = -1: must be finite and > 0"),
         ({"target_radii": [np.nan]}, ValueError, "target_radii[0] = nan"),
         ({"target_radii": [1 + 2j]}, TypeError, "target_radii: expected real numbers"),

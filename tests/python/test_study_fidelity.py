@@ -17,6 +17,7 @@ fidelity_module = sys.modules["touchless.studies.fidelity"]
 CM = np.array([0.0, 0.238, 0.9775])
 
 
+@pytest.mark.slow
 def test_fidelity_study_quick(tmp_path) -> None:
     s = touchless.studies.fidelity(tmp_path, n=4, hours=0.5, quick=True, targets=("box-and-panel",),
                                    r_stars=(12.5, 17.5), log=lambda _: None)

@@ -200,9 +200,11 @@ def test_resume_runs_only_the_missing_runs(client, tmp_path, monkeypatch):
     common = {"hours": 0.25, "client": client, "out": out, "progress": False, "metrics": counting_metrics(str(log))}
     first = touchless.sweep(BASE, grid={"phi_max_V": phis[:3]}, **common)
     assert len(log.read_text().splitlines()) == 3
+    assert (first.attrs["resumed"], first.attrs["ran"]) == (0, 3)
     full = touchless.sweep(BASE, grid={"phi_max_V": phis}, **common)
     executed = log.read_text().splitlines()
     assert len(executed) == 6  # only the 3 missing runs ran
+    assert (full.attrs["resumed"], full.attrs["ran"]) == (3, 3)  # and the table says so
     assert set(executed[3:]) == set(full["name"].iloc[3:])
     assert list(full["phi_max_V"]) == phis and (full["status"] == "ok").all()
     # finished rows come back untouched from the table
@@ -213,6 +215,7 @@ def test_resume_runs_only_the_missing_runs(client, tmp_path, monkeypatch):
     again = touchless.sweep(BASE, grid={"phi_max_V": phis}, **{**common, "client": None})
     assert len(log.read_text().splitlines()) == 6
     pd.testing.assert_frame_equal(again, full)
+    assert (again.attrs["resumed"], again.attrs["ran"]) == (6, 0)
     # resume=False reruns everything; rows of other sweeps in the table are kept
     monkeypatch.undo()
     touchless.sweep(BASE, grid={"phi_max_V": phis[:2]}, **{**common, "resume": False})

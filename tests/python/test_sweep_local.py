@@ -49,6 +49,21 @@ def test_sweep_runs_on_threads_of_this_process(tmp_path):
     assert all(t.startswith("touchless-sweep") for t in threads)
 
 
+def test_a_resumed_cli_sweep_says_what_it_found_and_ran(tmp_path):
+    out = tmp_path / "table.csv"
+    args = [sys.executable, "-m", "touchless", "sweep", "fig8-lf", "--hours", "0.05", "--workers", "2", "--out", str(out)]
+
+    def run(*values: str) -> str:
+        p = subprocess.run([*args, "--grid", "phi_max_V=" + ",".join(values)], capture_output=True, text=True,
+                           timeout=180, env=ENV)  # fmt: skip
+        assert p.returncode == 0, p.stderr
+        return p.stdout
+
+    assert "resumed:" not in run("10e3", "15e3")
+    assert f"{out}: resumed: 2 runs already in the table, ran 1" in run("10e3", "15e3", "20e3")
+    assert f"{out}: resumed: 3 runs already in the table, ran 0" in run("10e3", "15e3", "20e3")
+
+
 def test_sweep_from_a_script_without_a_main_guard(tmp_path):
     script = tmp_path / "plain_script.py"
     script.write_text(SWEEP_CODE)

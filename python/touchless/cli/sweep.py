@@ -99,6 +99,8 @@ def _sweep(args: Any) -> int:
         hours=args.hours,
     )
     counts = df["status"].value_counts().to_dict() if len(df) else {}
+    if df.attrs.get("resumed"):
+        print(f"{args.out}: resumed: {df.attrs['resumed']} runs already in the table, ran {df.attrs['ran']}")
     print(
         f"{len(df)} runs ({', '.join(f'{k} {v}' for k, v in counts.items())}) in {time.perf_counter() - t0:.1f} s; "
         f"wrote {args.out}"

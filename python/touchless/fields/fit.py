@@ -271,6 +271,32 @@ def self_capacitance(model: dict, k_c: float = K_COULOMB) -> float:
     return float(_core.MsmInteraction(r, p, 1.0, k_c).target_unit_charges_m.sum() / k_c)
 
 
+class _FieldResidual:
+    """The fits' residual against the BEM field: for phi_S = +-|phi_S|, the MSM force and
+    torque vector errors at every position of ``ds``, relative to |F_BEM| and to
+    max(|L_BEM|, torque_floor x median |L_BEM|), as one flat array (F+, L+, F-, L-)."""
+
+    def __init__(self, ds: Dataset, phi_S: float, phi_T: float, servicer_spheres: int = 1,
+                 torque_floor: float = 0.0) -> None:
+        self.ds, self.phi_T, self.servicer_spheres = ds, phi_T, servicer_spheres
+        self.phis = [s * phi_S for s in (+1.0, -1.0)]
+        self.Fb = [ds.force(pS, phi_T) for pS in self.phis]
+        self.Lb = [ds.torque(pS, phi_T) for pS in self.phis]
+        self.nF = [np.linalg.norm(v, axis=1) for v in self.Fb]
+        self.nL = [np.maximum(np.linalg.norm(v, axis=1), torque_floor * np.median(np.linalg.norm(v, axis=1)))
+                   for v in self.Lb]  # fmt: skip
+        self.size = 2 * 6 * ds.positions_B_m.shape[0]
+
+    def __call__(self, model: dict) -> np.ndarray:
+        F, L = msm_decomposition(model, self.ds, self.servicer_spheres)
+        pT, out = self.phi_T, []
+        for j, pS in enumerate(self.phis):
+            Fm = pS**2 * F[:, 0] + pS * pT * F[:, 1] + pT**2 * F[:, 2]
+            Lm = pS**2 * L[:, 0] + pS * pT * L[:, 1] + pT**2 * L[:, 2]
+            out += [((Fm - self.Fb[j]) / self.nF[j][:, None]).ravel(), ((Lm - self.Lb[j]) / self.nL[j][:, None]).ravel()]
+        return np.concatenate(out)
+
+
 def fit_volume(
     k: int,
     ds: Dataset,
@@ -308,27 +334,18 @@ def fit_volume(
         return {"radius_m": rad, "position_O_m": pos}
 
     x0 = np.concatenate([np.log(r0), p0[:, cols].ravel()])
-    signs = (+1.0, -1.0)
-    Fb = [ds.force(s * phi_S, phi_T) for s in signs]
-    Lb = [ds.torque(s * phi_S, phi_T) for s in signs]
+    field_residual = _FieldResidual(ds, phi_S, phi_T)
 
     def resid(x: np.ndarray) -> np.ndarray:
         m = unpack(x)
         try:
-            F, L = msm_decomposition(m, ds)
+            res = field_residual(m)
         except (ValueError, RuntimeError):
-            return np.full(2 * 6 * ds.positions_B_m.shape[0] + 1, 10.0)  # overlapping spheres: far off
-        res = []
-        for j, s in enumerate(signs):
-            pS = s * phi_S
-            Fm = pS**2 * F[:, 0] + pS * phi_T * F[:, 1] + phi_T**2 * F[:, 2]
-            Lm = pS**2 * L[:, 0] + pS * phi_T * L[:, 1] + phi_T**2 * L[:, 2]
-            res.append(((Fm - Fb[j]) / np.linalg.norm(Fb[j], axis=1)[:, None]).ravel())
-            res.append(((Lm - Lb[j]) / np.linalg.norm(Lb[j], axis=1)[:, None]).ravel())
+            return np.full(field_residual.size + 1, 10.0)  # overlapping spheres: far off
         c = 0.0
         if capacitance_F is not None:
             c = (self_capacitance(m, ds.k_c) / capacitance_F - 1.0) * math.sqrt(ds.positions_B_m.shape[0])
-        return np.concatenate([*res, [c]])
+        return np.concatenate([res, [c]])
 
     sol = least_squares(resid, x0, method="trf", x_scale="jac", max_nfev=max_nfev, xtol=1e-12, ftol=1e-12)
     m = unpack(sol.x)
@@ -361,8 +378,6 @@ def farthest_points(points: np.ndarray, n: int, seed: int = 0) -> np.ndarray:
 def surface_msm(target: Conductor, n: int, capacitance_F: float, k_c: float = K_COULOMB, name: str | None = None) -> dict:
     """Surface MSM: n equal spheres centred on the target surface (evenly spread), the
     common radius chosen so that the model's self-capacitance equals ``capacitance_F``."""
-    from scipy.optimize import brentq  # noqa: PLC0415
-
     if not isinstance(n, int) or n < 2:
         raise ValueError(f"n = {n!r}: need at least 2 spheres")
     area = target.area_m2
@@ -370,18 +385,12 @@ def surface_msm(target: Conductor, n: int, capacitance_F: float, k_c: float = K_
     pts = farthest_points(m.centroids, n)
     dmin = np.linalg.norm(pts[:, None] - pts[None, :], axis=2)
     np.fill_diagonal(dmin, np.inf)
-    r_hi = 0.999 * float(dmin.min(axis=1).min())  # beyond this two spheres would touch
-
-    def f(r: float) -> float:
-        try:
-            return self_capacitance({"radius_m": np.full(n, r), "position_O_m": pts}, k_c) / capacitance_F - 1.0
-        except ValueError:  # overlapping so much that the elastance is refused: too large
-            return 1.0
-
-    r_lo = 1e-4 * r_hi
-    if f(r_hi) < 0:
-        raise ValueError(f"n = {n}: even touching spheres give too little capacitance; use more spheres")
-    R = brentq(f, r_lo, r_hi, xtol=1e-14, rtol=1e-13)
+    # Up to the radius at which a sphere reaches its nearest neighbour's centre (equal spheres
+    # of a surface model overlap their neighbours).
+    try:
+        R = float(_scale_to_capacitance(pts, np.ones(n), capacitance_F, k_c, s_hi=0.999 * float(dmin.min()))[0])
+    except ValueError as e:
+        raise ValueError(f"n = {n}: {e}") from None
     return {
         "name": name or f"{target.name}-smsm-{n}",
         "radius_m": np.full(n, R),
@@ -450,14 +459,17 @@ def _patch_areas(centres: np.ndarray, points: np.ndarray, areas: np.ndarray) -> 
     return np.bincount(lab, weights=areas, minlength=centres.shape[0])
 
 
-def _scale_to_capacitance(pos: np.ndarray, rel: np.ndarray, capacitance_F: float, k_c: float) -> np.ndarray:
-    """Radii s rel with s such that the model's self-capacitance is capacitance_F; no two
-    spheres touch."""
+def _scale_to_capacitance(pos: np.ndarray, rel: np.ndarray, capacitance_F: float, k_c: float,
+                          s_hi: float | None = None) -> np.ndarray:
+    """Radii s rel with s in (1e-4 s_hi, s_hi] such that the model's self-capacitance is
+    capacitance_F (the one capacitance match of the surface models). s_hi: by default the
+    largest scale at which no two spheres touch."""
     from scipy.optimize import brentq  # noqa: PLC0415
 
-    D = np.linalg.norm(pos[:, None] - pos[None], axis=2)
-    np.fill_diagonal(D, np.inf)
-    s_hi = 0.999 * float((D / (rel[:, None] + rel[None, :])).min())
+    if s_hi is None:
+        D = np.linalg.norm(pos[:, None] - pos[None], axis=2)
+        np.fill_diagonal(D, np.inf)
+        s_hi = 0.999 * float((D / (rel[:, None] + rel[None, :])).min())
 
     def f(s: float) -> float:
         try:
@@ -466,7 +478,7 @@ def _scale_to_capacitance(pos: np.ndarray, rel: np.ndarray, capacitance_F: float
             return 1.0
 
     if f(s_hi) < 0:
-        raise ValueError("even touching spheres give too little capacitance; use more spheres")
+        raise ValueError("even the largest spheres give too little capacitance; use more spheres")
     return brentq(f, 1e-4 * s_hi, s_hi, xtol=1e-14, rtol=1e-13) * rel
 
 
@@ -518,21 +530,7 @@ def graded_surface_msm(
         raise ValueError(f"band_m = {band_m}: no fitting positions in the band")
     ds = Dataset(ds_fit.positions_B_m[sel], ds_fit.about_B_m, ds_fit.F[sel], ds_fit.L[sel], ds_fit.C[sel],
                  ds_fit.servicer_radius_m, ds_fit.k_c, ds_fit.unknowns, ds_fit.edge_length_m, ds_fit.seconds)
-    signs = (+1.0, -1.0)
-    Fb = [ds.force(s * PHI_S_V, PHI_T_V) for s in signs]
-    Lb = [ds.torque(s * PHI_S_V, PHI_T_V) for s in signs]
-    nF = [np.linalg.norm(v, axis=1) for v in Fb]
-    nL = [np.maximum(np.linalg.norm(v, axis=1), torque_floor * np.median(np.linalg.norm(v, axis=1))) for v in Lb]
-
-    def resid(model: dict) -> np.ndarray:
-        F, L = msm_decomposition(model, ds, servicer_spheres)
-        out = []
-        for j, s in enumerate(signs):
-            pS = s * PHI_S_V
-            Fm = pS**2 * F[:, 0] + pS * PHI_T_V * F[:, 1] + PHI_T_V**2 * F[:, 2]
-            Lm = pS**2 * L[:, 0] + pS * PHI_T_V * L[:, 1] + PHI_T_V**2 * L[:, 2]
-            out += [((Fm - Fb[j]) / nF[j][:, None]).ravel(), ((Lm - Lb[j]) / nL[j][:, None]).ravel()]
-        return np.concatenate(out)
+    resid = _FieldResidual(ds, PHI_S_V, PHI_T_V, servicer_spheres, torque_floor)
 
     best = None
     for seed in range(seeds):
@@ -541,14 +539,13 @@ def graded_surface_msm(
         pa = _patch_areas(pos, P, A)
         feats = np.c_[np.log(pa / np.median(pa)), np.exp(-distance_to_segments(pos, ea, eb) / edge_decay_m)]
         base = np.sqrt(pa)
-        size = 2 * 6 * ds.positions_B_m.shape[0]
 
         def f(x: np.ndarray, pos=pos, base=base, feats=feats) -> np.ndarray:
             try:
                 radii = _scale_to_capacitance(pos, base * np.exp(feats @ x), capacitance_F, k_c)
                 return resid({"radius_m": radii, "position_O_m": pos})
             except ValueError:
-                return np.full(size, 10.0)
+                return np.full(resid.size, 10.0)
 
         sol = least_squares(f, np.zeros(2), diff_step=1e-3, max_nfev=60, xtol=1e-8, ftol=1e-8)
         if best is None or sol.cost < best[0]:

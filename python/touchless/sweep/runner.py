@@ -113,12 +113,14 @@ def _progress_bar(progress: bool | str, total: int, initial: int) -> Any:
         return None
     from tqdm.auto import tqdm
 
+    from .._progress import bar_disable
+
     return tqdm(
         total=total,
         initial=initial,
         unit="run",
-        desc="sweep",
-        disable=None if progress is True else False,  # True: only on a terminal
+        desc=f"sweep ({initial} resumed)" if initial else "sweep",
+        disable=bar_disable(progress),  # True: only on a terminal or in a notebook
         smoothing=0.05,
     )
 
@@ -385,4 +387,8 @@ def sweep(
     finally:
         if bar is not None:
             bar.close()
-    return table()
+    df = table()
+    # How this call met the table: runs found finished in it, and runs it ran.
+    df.attrs["resumed"] = len(done)
+    df.attrs["ran"] = len(new)
+    return df
