@@ -66,6 +66,17 @@ class _ResultBase:
 
     array_fields: ClassVar[tuple[str, ...]] = tuple(ARRAYS)
 
+    if TYPE_CHECKING:  # the dataclass's fields, generated below from ARRAYS
+        scenario: Scenario
+        completed: bool
+        error: str
+        stats: dict[str, Any]
+        warnings: list[str]
+        charging_transition: np.ndarray
+
+        def __init__(self, **fields: Any) -> None: ...
+        def __getattr__(self, name: str) -> np.ndarray: ...  # an array of ARRAYS
+
     @classmethod
     def from_core(cls, r: _core.Result) -> Any:
         """Copies a ``touchless._core.Result`` into numpy arrays."""
