@@ -22,6 +22,10 @@
 #    under libasan `chromium --headless --dump-dom about:blank` hangs with no output (killed
 #    after 60 s; 2 s without the preload). The page's data come from Result.save and load,
 #    which test_result_io.py covers here.
+#  - test_examples.py: the eight example scripts as subprocesses (matplotlib, a dask
+#    LocalCluster, the tumble study); they reach the engine through run, sweep and
+#    MsmInteraction, which the rest of the suite exercises here (their cost under ASan was
+#    not measured; unsanitized they take about 60 s).
 # Usage: .ci/sanitize-python.sh [pytest args]   (default: tests/python less the above)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -74,6 +78,7 @@ print('sanitize-python: touchless._core from', c.__file__)"
 status=0
 default_args=(tests/python --ignore=tests/python/test_fields.py --ignore=tests/python/test_fields_fit.py
   --ignore=tests/python/test_study_fidelity.py --ignore=tests/python/test_viewer.py
+  --ignore=tests/python/test_examples.py
   --deselect=tests/python/test_readme.py::test_guide_fields_snippet_runs)
 [ $# -gt 0 ] || set -- "${default_args[@]}"
 "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$@" || status=$?
