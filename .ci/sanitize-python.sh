@@ -12,7 +12,7 @@
 # .ci/asan_reports.py fails on any leak whose stack has a touchless frame; the remaining
 # leaks (the interpreter's own) are counted and ignored. Any ASan/UBSan error fails.
 # Left out by default (checked on this machine):
-#  - the boundary-element tests (test_fields*.py, test_study_fidelity.py, the README's fields
+#  - the boundary-element tests (test_fields*.py, test_study_fidelity.py, the guide's fields
 #    snippet): bempp-cl and touchless.fields.response JIT-compile with numba. numba runs under
 #    the preloaded ASan, but one tiny njit function took 35 s instead of 2.8 s and left 1,652
 #    leak records of llvmlite's LLVM; the suite's bempp JIT (about 30 s unsanitized) would
@@ -22,6 +22,10 @@
 #    under libasan `chromium --headless --dump-dom about:blank` hangs with no output (killed
 #    after 60 s; 2 s without the preload). The page's data come from Result.save and load,
 #    which test_result_io.py covers here.
+#  - test_examples.py: the eight example scripts as subprocesses (matplotlib, a dask
+#    LocalCluster, the tumble study); they reach the engine through run, sweep and
+#    MsmInteraction, which the rest of the suite exercises here (their cost under ASan was
+#    not measured; unsanitized they take about 60 s).
 # Usage: .ci/sanitize-python.sh [pytest args]   (default: tests/python less the above)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -74,7 +78,8 @@ print('sanitize-python: touchless._core from', c.__file__)"
 status=0
 default_args=(tests/python --ignore=tests/python/test_fields.py --ignore=tests/python/test_fields_fit.py
   --ignore=tests/python/test_study_fidelity.py --ignore=tests/python/test_viewer.py
-  --deselect=tests/python/test_readme.py::test_readme_fields_snippet_runs)
+  --ignore=tests/python/test_examples.py
+  --deselect=tests/python/test_readme.py::test_guide_fields_snippet_runs)
 [ $# -gt 0 ] || set -- "${default_args[@]}"
 "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$@" || status=$?
 unset LD_PRELOAD
