@@ -20,7 +20,7 @@ REF = json.loads((HERE / "reference" / "msm_nbody_bsk.json").read_text())
 
 
 def example():
-    spec = importlib.util.spec_from_file_location("basilisk_msm", HERE.parents[1] / "examples" / "basilisk_msm.py")
+    spec = importlib.util.spec_from_file_location("basilisk_msm", HERE.parents[1] / "python" / "touchless" / "basilisk.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

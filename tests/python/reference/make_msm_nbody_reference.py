@@ -8,7 +8,7 @@ this directory:
     venv-bsk/bin/python make_msm_nbody_reference.py        # a second, writes msm_nbody_bsk.json
 
 Contents (every output number is bsk's msmForceTorque, run for one update by basilisk_msm() of
-examples/basilisk_msm.py; nothing is computed here except the inputs):
+python/touchless/basilisk.py; nothing is computed here except the inputs):
 - "basilisk-unit-test": the three craft of bsk's own test (AVSLab/basilisk,
   src/simulation/dynamics/msmForceTorque/_UnitTest/test_msmForceTorque.py);
 - "random-K": 2..5 craft with 1..4 spheres each, random MRP attitudes (some |sigma| > 1, the shadow
@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("basilisk_msm", HERE.parents[2] / "examples" / "basilisk_msm.py")
+_spec = importlib.util.spec_from_file_location("basilisk_msm", HERE.parents[2] / "python" / "touchless" / "basilisk.py")
 example = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(example)
 
