@@ -2,7 +2,7 @@
 find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
-python_add_library(_core MODULE module.cpp mass.cpp msm.cpp optimizer.cpp scenario.cpp simulate.cpp charging.cpp WITH_SOABI)
+python_add_library(_core MODULE module.cpp mass.cpp msm.cpp optimizer.cpp scenario.cpp simulate.cpp charging.cpp tabulated.cpp WITH_SOABI)
 target_link_libraries(_core PRIVATE pybind11::headers touchless::touchless)
 target_compile_options(_core PRIVATE -Wall -Wextra)
 set_target_properties(_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

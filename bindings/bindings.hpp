@@ -26,6 +26,7 @@ void bind_optimizer(py::module_& m);  // optimizer.cpp: OrbitOptimizerSettings, 
 void bind_scenario(py::module_& m);   // scenario.cpp: Scenario, presets (docs/model.md §7)
 void bind_simulate(py::module_& m);   // simulate.cpp: Result, simulate (docs/model.md §3-§5)
 void bind_charging(py::module_& m);   // charging.cpp: charging dynamics (docs/charging.md)
+void bind_tabulated(py::module_& m);  // tabulated.cpp: tabulated interactions (docs/fields.md)
 
 //! A C++ enum spelled as strings in Python (and in TOML scenario files).
 template <class E, std::size_t K>

@@ -64,4 +64,5 @@ PYBIND11_MODULE(_core, m) {
   bind_scenario(m);
   bind_simulate(m);
   bind_charging(m);
+  bind_tabulated(m);
 }

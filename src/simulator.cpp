@@ -8,6 +8,7 @@
 #include "touchless/geometry.hpp"
 #include "touchless/optimizer.hpp"
 #include "touchless/simulator_impl.hpp"
+#include "touchless/tabulated.hpp"
 
 namespace touchless {
 
@@ -34,6 +35,17 @@ Result run_multi_servicer(const Scenario& s, const Vector6d& X_r, const MassProp
       s, mp,
       msm_interaction_multi_servicer(s, shifted_to<Eigen::Dynamic>(truth_spheres_from_O(s), mp.cm_B_m, "truth_model")),
       msm_interaction(s, shifted_to<NC>(control_spheres_from_O(s), cm_ctrl, "control_model")), X_r, progress);
+}
+
+// A tabulated truth (Scenario::truth_table, tabulated.hpp), any servicer model.
+template <int NC>
+Result run_tabulated(const Scenario& s, const Vector6d& X_r, const MassProperties& mp, const ProgressFn& progress) {
+  const Eigen::Vector3d cm_ctrl = s.believed_cm_B_m.value_or(mp.cm_B_m);
+  TabulatedInteraction truth = scenario_tabulated_truth(s);
+  check_table_domain(s, truth.table(), X_r);
+  return simulate_model(s, mp, std::move(truth),
+                        msm_interaction(s, shifted_to<NC>(control_spheres_from_O(s), cm_ctrl, "control_model")), X_r,
+                        progress);
 }
 
 // Sphere counts 1, 2, 3 on fixed sizes, every other count on Eigen::Dynamic.
@@ -71,6 +83,12 @@ Result simulate(const Scenario& s, const ProgressFn& progress) {
   // validate() checked the contact geometry with r*; the resolved orbit is checked densely.
   const std::vector<std::string> warnings = check_geometry(s, orbit ? &X_r : nullptr).warnings;
   const auto dispatch = [&] {
+    if (!s.truth_table.empty()) switch (control_sphere_count(s)) {
+        case 1: return run_tabulated<1>(s, X_r, mp, progress);
+        case 2: return run_tabulated<2>(s, X_r, mp, progress);
+        case 3: return run_tabulated<3>(s, X_r, mp, progress);
+        default: return run_tabulated<Eigen::Dynamic>(s, X_r, mp, progress);
+      }
     if (s.servicer_spheres > 1) switch (control_sphere_count(s)) {
         case 1: return run_multi_servicer<1>(s, X_r, mp, progress);
         case 2: return run_multi_servicer<2>(s, X_r, mp, progress);

@@ -31,6 +31,7 @@ touchless_add_test(test_charging_loop)  # charging in the event loop, docs/charg
 touchless_add_test(test_sensing)  # the controller's potential readings, docs/charging.md §11
 touchless_add_test(test_integrator)  # Lawson-DP5 against tight solutions (docs/model.md §8)
 touchless_add_test(test_potential_law)  # the potential-law seam, hysteresis, keep-out (docs/model.md §10)
+touchless_add_test(test_tabulated)  # tabulated interactions (docs/fields.md "Tabulated interactions")
 
 # The paper presets are run once and shared by all its cases: one ctest entry, not one per case.
 add_executable(test_paper test_paper.cpp)
@@ -42,7 +43,7 @@ add_test(NAME test_paper COMMAND test_paper)  # presets over 240 h and the docs/
 # Eigen's runtime malloc check on and eigen_assert throwing, and does not link the
 # precompiled instantiations (which are built without the check).
 add_executable(test_no_malloc test_no_malloc.cpp ${CMAKE_SOURCE_DIR}/src/mass.cpp ${CMAKE_SOURCE_DIR}/src/charging.cpp
-                              ${CMAKE_SOURCE_DIR}/src/lawson.cpp)
+                              ${CMAKE_SOURCE_DIR}/src/lawson.cpp ${CMAKE_SOURCE_DIR}/src/tabulated.cpp)
 target_link_libraries(test_no_malloc PRIVATE touchless::core touchless_catch_main)
 target_compile_definitions(test_no_malloc PRIVATE TOUCHLESS_NO_EXTERN_TEMPLATES EIGEN_RUNTIME_NO_MALLOC)
 catch_discover_tests(test_no_malloc TEST_PREFIX "test_no_malloc: ")

@@ -11,6 +11,7 @@
 #include "touchless/integrator.hpp"
 #include "touchless/mass.hpp"
 #include "touchless/msm.hpp"
+#include "touchless/tabulated.hpp"
 
 using namespace touchless;
 
@@ -213,4 +214,28 @@ TEST_CASE("The Lawson-DP5 integrator's steps, root finding and restarts allocate
   }
   CHECK(roots > 0);
   CHECK(integ->steps() > 100);
+}
+
+TEST_CASE("A tabulated truth's evaluation and the right-hand side on it allocate nothing", "[no_malloc]") {
+  const Scenario s = model_scenario();
+  const MassProperties mp = box_and_panel();
+  const SphereSet<Eigen::Dynamic> target = msm_model<Eigen::Dynamic>(mp.cm_B_m, 3);
+  const SphereSet<Eigen::Dynamic> servicer(Eigen::VectorXd::Constant(1, 2.0), Eigen::Matrix3Xd::Zero(3, 1));
+  TableGrid g;
+  g.r_min_m = 13.0, g.n_face = 6, g.n_radial = 4;
+  const auto table = std::make_shared<const TableData>(build_table(msm_sampler(target, servicer, s.k_c), g, 1));
+  const TabulatedInteraction ti(table);
+  TabulatedResult res;
+  double sum = 0;
+  {
+    NoMalloc guard;
+    for (int k = 0; k < 100; ++k) {
+      ti.evaluate(Eigen::Vector3d(17.5 * std::cos(0.1 * k), 17.5 * std::sin(0.1 * k), 1.0), 2e4, -2e4, res);
+      sum += res.L_T_B.norm() + res.q_S[0];
+    }
+  }
+  CHECK(sum != 0);
+  DetumbleModel<TabulatedInteraction, MsmInteraction<3>> model(s, mp, ti, msm_interaction(s, msm_model<3>(mp.cm_B_m)),
+                                                              s.X_r_m);
+  CHECK_NOTHROW(rhs_without_heap(model));
 }

@@ -81,6 +81,10 @@ struct Scenario {
   double servicer_radius_m = 2.0;
   double servicer_mass_kg = 500.0;
   int servicer_spheres = 1;  //!< spheres of the truth's servicer: 1 (the paper) or n on its surface
+  // --- Issue 20: tabulated truth (tabulated.hpp) ---
+  //! Table file of the truth interaction (built from truth_model and the servicer); empty: direct.
+  std::string truth_table;
+  // --- end of issue 20 fields ---
 
   // --- Electrostatics (§2) and potential control (§5) ---
   double k_c = kCoulomb;        //!< [N m^2/C^2]
@@ -212,6 +216,11 @@ void visit_members(FieldTag<Scenario>, V&& v) {
     "spheres of the servicer in the truth model: 1 (one sphere, the paper) or 2..400 equal\n"
     "spheres on its surface, capacitance-matched, so it polarises (docs/fields.md); the\n"
     "control model keeps one");
+  // Tabulated truth, docs/fields.md "Tabulated interactions" (issue 20).
+  v("truth_table", &S::truth_table,
+    "path of a table file of the truth interaction (touchless.tables; truth_model =\n"
+    "'tabulated:<model>' builds or finds it in the cache); it must have been built for this\n"
+    "truth model, servicer, k_c and CM; empty: the truth is evaluated directly");
   // Electrostatics (§2) and potential control (§5, eqs 9-11).
   v("k_c", &S::k_c, "[N m^2/C^2] Coulomb constant (eq 1)");
   v("rcond_min", &S::rcond_min, "smallest accepted reciprocal condition estimate of the elastance");

@@ -170,6 +170,7 @@ class Scenario:
     servicer_radius_m: float
     servicer_mass_kg: float
     servicer_spheres: int
+    truth_table: str
     k_c: float
     rcond_min: float
     potentials_on: bool
@@ -273,3 +274,34 @@ stats_field_names: tuple[str, ...]
 
 def simulate(scenario: Scenario, progress: Callable[[float, float], Any] | None = None) -> Result: ...
 def resolve_reference_orbit(scenario: Scenario) -> np.ndarray: ...
+
+# Tabulated interactions (bindings/tabulated.cpp, docs/fields.md "Tabulated interactions").
+table_format_version: int
+
+class Table:
+    key: str
+    r_min_m: float
+    r_max_m: float
+    n_face: int
+    n_radial: int
+    nodes: int
+    nbytes: int
+    servicer_radius_m: float
+    contact_m: float
+    k_c: float
+    description: str
+    path: str
+    accuracy: dict[str, float]
+    def coefficients(self, positions_B: Any) -> np.ndarray: ...
+    def evaluate(self, servicer_position_B: Any, phi_S: float, phi_T: float) -> dict[str, Any]: ...
+    def save(self, path: str) -> None: ...
+
+def build_table(scenario: Scenario, r_min_m: float = 12.5, r_max_m: float = 40.0, n_face: int = 48,
+                n_radial: int = 24, threads: int = 0, progress: Callable[[int, int], Any] | None = None,
+                heldout: int = 2000) -> Table: ...
+def load_table(path: str) -> Table: ...
+def parse_table(data: bytes, path: str = "<bytes>") -> Table: ...
+def table_key(scenario: Scenario, r_min_m: float = 12.5, r_max_m: float = 40.0, n_face: int = 48,
+              n_radial: int = 24) -> str: ...
+def table_contact_m(scenario: Scenario) -> float: ...
+def truth_coefficients(scenario: Scenario, positions_B: Any) -> np.ndarray: ...

@@ -50,9 +50,11 @@ def _merged(base: Scenario, overrides: Mapping[str, Any], base_dir: Path | None 
     """base.to_dict() with overrides applied: aliases replace their field, a dict for
     ``optimizer`` is merged into the base settings, a string or path for truth_model /
     control_model is loaded with touchless.models.load_model (relative to base_dir)."""
+    from . import tables  # noqa: PLC0415 (tables imports _core only)
     from .models import load_model  # noqa: PLC0415 (models imports _core only)
 
     d = base.to_dict()
+    tabulated = None
     known = (*Scenario.field_names, *ALIASES)
     for key, value in overrides.items():
         if key not in known:
@@ -63,12 +65,21 @@ def _merged(base: Scenario, overrides: Mapping[str, Any], base_dir: Path | None 
             d.pop(ALIASES[key], None)
         if key == "optimizer" and isinstance(value, Mapping):
             value = {**d["optimizer"], **value}
+        if key == "truth_model" and isinstance(value, str) and value.startswith(tables.PREFIX):
+            tabulated = (value, *tables.parse_spec(value))  # built below, once every field is set
+            value = tabulated[1]
         if key in MODEL_FIELDS and isinstance(value, (str, os.PathLike)):
             try:
                 value = load_model(value, base_dir)
             except ValueError as e:
                 raise ValueError(f"{key} = {str(value)!r}: {e}") from None
         d[key] = value
+    if tabulated is not None:  # issue 20: the table of this truth, servicer, k_c and CM
+        spec, _, grid = tabulated
+        try:
+            d["truth_table"] = str(tables.ensure_table(Scenario.from_dict({**d, "truth_table": ""}), grid))
+        except ValueError as e:
+            raise ValueError(f"truth_model = {spec!r}: {e}") from None
     return d
 
 
@@ -82,7 +93,8 @@ def scenario(name: str | Scenario | None = None, /, **overrides: Any) -> Scenari
     'x-edge'); ``omega0_deg_s=(wx, wy, wz)`` gives the initial rate in deg/s;
     ``optimizer={"starts": 4}`` changes optimizer settings; ``target="cylinder"`` selects the
     rocket body; ``truth_model`` / ``control_model`` take a model dict, a model name
-    ('table3-3', 'generated-200', ...) or a model file (touchless.models). Unknown names and
+    ('table3-3', 'generated-200', ...) or a model file (touchless.models); ``truth_model =
+    'tabulated:<model>'`` selects the model's tabulated truth (touchless.tables). Unknown names and
     bad values raise ValueError naming the key and the value.
     """
     if name is None:

@@ -16,6 +16,18 @@ from touchless.sweep import plan
 
 KINDS = {"bool", "int", "float", "str", "enum", "vector3", "vector4", "vector6", "optional vector3", "optional float", "nested",
          "sphere model"}
+
+
+def _default_truth_table() -> str:
+    """A small table of the default scenario's truth (a valid truth_table value)."""
+    import tempfile  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    path = Path(tempfile.mkdtemp(prefix="touchless-fields-")) / "default.tltab"
+    _core.build_table(touchless.Scenario(), r_min_m=13.0, n_face=4, n_radial=3, heldout=0).save(str(path))
+    return str(path)
+
+
 _MODEL = {"name": "two", "radius_m": [2.0, 1.5], "position_O_m": [[0.0, 0.0, 0.0], [0.0, 1.5, 8.0]], "provenance": "test"}
 
 #: A valid value different from the default for fields where a generic change would not do.
@@ -54,6 +66,7 @@ SPECIAL = {
     "r0_H_m": [0.0, 20.0, 0.0],
     "hold_N_m": [0.0, 15.0, 0.0],
     "v0_H_m_s": [1e-3, 0.0, 0.0],
+    "truth_table": _default_truth_table(),
 }
 
 
@@ -121,8 +134,9 @@ def _toml_value(v):
 
 
 #: Fields whose test value excludes another's: the cylinder excludes offset_mass = x-edge, the
-#: Sun direction the fixed sunlit areas, the initial relative state the fixed-inertial motion.
-_OWN_FILE = ("target", "charging_sun_N", "r0_H_m", "v0_H_m_s", "hold_N_m")
+#: Sun direction the fixed sunlit areas, the initial relative state the fixed-inertial motion,
+#: the default truth's table every other truth.
+_OWN_FILE = ("target", "charging_sun_N", "r0_H_m", "v0_H_m_s", "hold_N_m", "truth_table")
 
 
 def test_every_scenario_field_is_reachable_from_toml_and_sweeps(tmp_path):

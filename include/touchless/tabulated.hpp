@@ -1,0 +1,199 @@
+#pragma once
+// Tabulated interaction (docs/fields.md "Tabulated interactions"): the servicer is a sphere
+// and the target is rigid, so the interaction's potential decomposition
+//     F(p) = phi_S^2 F_SS(p) + phi_S phi_T F_ST(p) + phi_T^2 F_TT(p),  L(p) likewise,
+// and the capacitance matrix C(p) depend only on the servicer centre p [m] (from the target
+// CM, in B). These 21 smooth functions (9 + 9 vector components, C_SS, C_ST, C_TT) are
+// sampled once on a shell r_min <= |p| <= r_max and interpolated.
+//
+// Representation: direction on an equiangular cubed sphere (6 faces, n_face cells along an
+// edge, one ghost node beyond every face edge so that every stencil stays on one face),
+// radius uniform in u = r_min / |p| (n_radial cells, one-sided stencils at the ends), local
+// tricubic Lagrange interpolation (64 nodes). The known far-field powers are scaled out
+// before sampling: F and L are stored times (r / r_min)^2, C_ST times r / r_min, so the
+// stored functions stay bounded as u -> 0 and the decay is exact by construction. The
+// potential decomposition (exactly quadratic in the potentials) and the symmetric
+// capacitance (one C_ST) hold by construction. Outside the shell evaluate() throws
+// InvalidInput naming the position: the table never extrapolates.
+//
+// The table is immutable and shared (std::shared_ptr) by every interaction built on it,
+// so one process holds one copy whatever its number of threads or runs.
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "touchless/errors.hpp"
+#include "touchless/msm.hpp"
+
+namespace touchless {
+
+struct Scenario;
+
+inline constexpr std::uint32_t kTableFormatVersion = 1;
+inline constexpr int kTableChannels = 21;  //!< F_SS, F_ST, F_TT, L_SS, L_ST, L_TT (3 each), C_SS, C_ST, C_TT
+inline constexpr int kTableStride = 24;    //!< doubles per node (padded for SIMD pairs)
+
+//! Channel offsets of one node's coefficients.
+struct TableChannel {
+  static constexpr int F_SS = 0, F_ST = 3, F_TT = 6, L_SS = 9, L_ST = 12, L_TT = 15, C_SS = 18, C_ST = 19,
+                       C_TT = 20;
+};
+
+//! Domain and resolution of a table.
+struct TableGrid {
+  double r_min_m = 12.5;  //!< [m] inner radius of the shell (servicer centre from the target CM)
+  double r_max_m = 40.0;  //!< [m] outer radius
+  int n_face = 48;        //!< cells along a cube-face edge (angular step 90 deg / n_face)
+  int n_radial = 24;      //!< cells in u = r_min / r
+  int na() const { return n_face + 3; }  //!< nodes along a face edge, ghosts included
+  int nr() const { return n_radial + 1; }
+  long nodes() const { return 6L * na() * na() * nr(); }
+};
+
+//! Error of a table against the model it replaces on points that were not nodes.
+struct TableAccuracy {
+  long n_points = 0;         //!< held-out points (random, uniform in direction and in r)
+  double phi_S_V = 0;        //!< [V] |phi_S| of the force/torque comparison (both signs)
+  double phi_T_V = 0;        //!< [V] phi_T of the comparison
+  double F_rel_max = 0;      //!< max |F_tab - F| / |F|
+  double L_rel_max = 0;      //!< max |L_tab - L| / max(|L|, 1 % of the median |L|)
+  double L_ST_rel_max = 0;   //!< the same for the switching-function term L_ST
+  double C_rel_max = 0;      //!< max |C_tab - C|_ij / max |C|_ij
+};
+
+//! The stored table: grid, key, provenance, the node values.
+struct TableData {
+  std::uint64_t key = 0;           //!< hash of everything that defines the table (table_key)
+  TableGrid grid;
+  double servicer_radius_m = 0;    //!< [m] outer radius of the servicer model
+  double contact_m = 0;            //!< [m] conservative contact distance (any direction)
+  double k_c = kCoulomb;
+  std::string description;         //!< model, servicer, source (text)
+  TableAccuracy accuracy;
+  std::vector<double> values;      //!< nodes() * kTableStride, node order (face, a, b, radial)
+  std::string path;                //!< file it was loaded from (for messages); empty: in memory
+  long index(int face, int ia, int ib, int ir) const {
+    return (((long(face) * grid.na() + ia) * grid.na() + ib) * grid.nr() + ir) * kTableStride;
+  }
+  //! [m] position of a node (servicer centre from the target CM, in B).
+  Eigen::Vector3d node_position(int face, int ia, int ib, int ir) const;
+};
+
+//! Throws InvalidInput naming `field` (e.g. "table.r_min_m") for a bad grid; contact_m is the
+//! contact distance of the model (the inner radius must exceed it).
+void validate_grid(const TableGrid& g, double contact_m, const std::string& field = "table");
+
+//! Result of a tabulated evaluation (frame B, torque about the target CM). q_S, q_T are the
+//! bodies' charges, so the charging loop takes the table's capacitance (has_body_charges).
+struct TabulatedResult {
+  Eigen::Vector3d F_T_B, L_T_B, F_S_B;     //!< [N], [N m], [N]
+  Eigen::Vector3d L_SS_B, L_ST_B, L_TT_B;  //!< [N m / V^2]
+  Eigen::Vector3d F_SS_B, F_ST_B, F_TT_B;  //!< [N / V^2] on the target
+  Eigen::Matrix<double, 1, 1> q_S, q_T;    //!< [C] body charges
+  Eigen::Matrix2d C_F;                     //!< [F] capacitance matrix (servicer, target)
+  Eigen::Vector3d torque(double phi_S, double phi_T) const {
+    return phi_S * phi_S * L_SS_B + phi_S * phi_T * L_ST_B + phi_T * phi_T * L_TT_B;
+  }
+  Eigen::Vector3d force_target(double phi_S, double phi_T) const {
+    return phi_S * phi_S * F_SS_B + phi_S * phi_T * F_ST_B + phi_T * phi_T * F_TT_B;
+  }
+};
+
+//! The interaction concept (interaction.hpp), truth and control, on a shared table.
+class TabulatedInteraction {
+ public:
+  using Result = TabulatedResult;
+  TabulatedInteraction() = default;
+  explicit TabulatedInteraction(std::shared_ptr<const TableData> table);
+  void resize(Result&) const {}
+  //! Throws InvalidInput naming r_ST_B when the position leaves the table's shell (or is not
+  //! finite) and for potentials beyond 1e9 V. No heap allocation.
+  void evaluate(const Eigen::Vector3d& r_ST_B, double phi_S, double phi_T, Result& out) const;
+  Result evaluate(const Eigen::Vector3d& r_ST_B, double phi_S, double phi_T) const {
+    Result out;
+    evaluate(r_ST_B, phi_S, phi_T, out);
+    return out;
+  }
+  //! The 21 coefficients (TableChannel order, physical units) at r_ST_B.
+  void coefficients(const Eigen::Vector3d& r_ST_B, double* out21) const;
+  const TableData& table() const { return *table_; }
+  const std::shared_ptr<const TableData>& shared() const { return table_; }
+
+ private:
+  std::shared_ptr<const TableData> table_;
+  double h_ = 1, inv_h_ = 1, u_min_ = 1, inv_k_ = 1, r_min2_ = 0, r_max2_ = 0;
+};
+
+// --- Building ---
+//! The 21 coefficients (TableChannel order, physical units) of a model at r_ST_B. One per
+//! thread: it may keep scratch.
+using CoefficientFn = std::function<void(const Eigen::Vector3d& r_ST_B, double* out21)>;
+using SamplerFactory = std::function<CoefficientFn()>;
+//! The coefficients at several points (3 x K) into out (kTableStride doubles per point): a
+//! model may batch its solves (the MSM sampler does: one blocked solve for a radial line).
+using LineFn = std::function<void(const Eigen::Matrix3Xd& points, double* out)>;
+using LineSamplerFactory = std::function<LineFn()>;
+//! A pointwise sampler as a line sampler.
+LineSamplerFactory lines_of(const SamplerFactory& points);
+//! Called from the building thread only: (nodes done, nodes in all).
+using BuildProgress = std::function<void(long done, long total)>;
+
+//! Samples the model on the grid's nodes with `threads` threads (<= 0: hardware threads);
+//! the first error of any thread is rethrown. key, description, radii are left to the caller.
+TableData build_table(const LineSamplerFactory& sampler, const TableGrid& grid, int threads = 0,
+                      const BuildProgress& progress = {});
+TableData build_table(const SamplerFactory& sampler, const TableGrid& grid, int threads = 0,
+                      const BuildProgress& progress = {});
+//! Held-out comparison: n_points random points (seeded), potentials (+-phi_S, phi_T).
+TableAccuracy measure_accuracy(const TabulatedInteraction& table, const CoefficientFn& model, long n_points,
+                               std::uint64_t seed, double phi_S_V, double phi_T_V);
+
+//! The coefficients of an MSM model (target spheres from the target CM, any servicer sphere
+//! set from the servicer centre): one block elimination per point gives the decomposition
+//! and the capacitance together (MsmInteraction needs two evaluations for the latter).
+SamplerFactory msm_sampler(const SphereSet<Eigen::Dynamic>& target, const SphereSet<Eigen::Dynamic>& servicer,
+                           double k_c);
+LineSamplerFactory msm_line_sampler(const SphereSet<Eigen::Dynamic>& target, const SphereSet<Eigen::Dynamic>& servicer,
+                                    double k_c);
+//! [m] Distance from the target CM beyond which no servicer sphere touches a target sphere
+//! in any direction: max(|rho_i| + R_i) + max(|s_j| + R_j).
+double contact_distance_m(const SphereSet<Eigen::Dynamic>& target, const SphereSet<Eigen::Dynamic>& servicer);
+//! 64-bit FNV-1a hash of the model (radii, centres of both sphere sets), k_c, the source kind
+//! and the grid: the cache key.
+std::uint64_t table_key(const SphereSet<Eigen::Dynamic>& target, const SphereSet<Eigen::Dynamic>& servicer,
+                        double k_c, const TableGrid& grid, const std::string& source = "msm");
+
+// --- Files (format version kTableFormatVersion, docs/fields.md) ---
+//! The bytes of a table file.
+std::string serialize_table(const TableData& t);
+//! Writes atomically (a temporary file renamed into place).
+void save_table(const TableData& t, const std::string& path);
+//! Reads and checks a table file; InvalidInput("truth_table", path, fault) for a missing,
+//! truncated, corrupted or other-version file.
+TableData load_table(const std::string& path);
+//! load_table through a process-wide cache (path, size, mtime): one copy per process.
+std::shared_ptr<const TableData> load_table_shared(const std::string& path);
+//! Parses a table from memory (the loader's core; the fuzz target calls it).
+TableData parse_table(const std::string& bytes, const std::string& path);
+
+// --- The scenario's tabulated truth ---
+//! The scenario's truth model (spheres from the true CM) and servicer model.
+SphereSet<Eigen::Dynamic> scenario_truth_target(const Scenario& s);
+SphereSet<Eigen::Dynamic> scenario_truth_servicer(const Scenario& s);
+std::uint64_t scenario_table_key(const Scenario& s, const TableGrid& grid);
+//! Builds the scenario truth's table (with the held-out accuracy on 2,000 points).
+TableData build_scenario_table(const Scenario& s, const TableGrid& grid, int threads = 0,
+                               const BuildProgress& progress = {}, long heldout = 2000);
+//! Refuses up front (InvalidInput naming the field) a run whose reference motion (reference
+//! orbit X_r over the run, the fixed offset, the hold point) leaves the table's shell.
+void check_table_domain(const Scenario& s, const TableData& t, const Eigen::Matrix<double, 6, 1>& X_r);
+//! The table of Scenario::truth_table, checked against the scenario (InvalidInput
+//! "truth_table" when it was built for another model, servicer or k_c).
+TabulatedInteraction scenario_tabulated_truth(const Scenario& s);
+
+}  // namespace touchless

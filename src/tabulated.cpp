@@ -1,0 +1,634 @@
+// Tabulated interaction: evaluation, building, files and the scenario's tabulated truth
+// (tabulated.hpp, docs/fields.md "Tabulated interactions").
+#include "touchless/tabulated.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <sstream>
+#include <thread>
+#include <tuple>
+
+
+namespace touchless {
+
+namespace {
+
+constexpr double kQuarterPi = 0.78539816339744831;
+constexpr double kHalfPi = 1.5707963267948966;
+constexpr char kMagic[8] = {'T', 'L', 'T', 'A', 'B', 'L', 'E', '\0'};
+constexpr long kMaxTableBytes = 4L << 30;  // 4 GiB: far beyond any useful resolution
+
+//! Cubic Lagrange weights at t for the nodes 0, 1, 2, 3.
+inline void lagrange4(double t, double* w) {
+  const double t1 = t - 1, t2 = t - 2, t3 = t - 3;
+  w[0] = -t1 * t2 * t3 * (1.0 / 6.0);
+  w[1] = t * t2 * t3 * 0.5;
+  w[2] = -t * t1 * t3 * 0.5;
+  w[3] = t * t1 * t2 * (1.0 / 6.0);
+}
+
+//! Stored value = physical value / scale(u): F, L times (r / r_min)^2, C_ST times r / r_min.
+inline void scale_out(double u, double* v) {
+  const double s2 = 1.0 / (u * u);
+  for (int k = 0; k < 18; ++k) v[k] *= s2;
+  v[TableChannel::C_ST] /= u;
+}
+
+[[noreturn]] [[gnu::cold]] [[gnu::noinline]] void throw_outside(const Eigen::Vector3d& r, const TableData& t) {
+  detail::require_finite_vec("r_ST_B", r);
+  throw InvalidInput("r_ST_B", detail::to_str(r.transpose()),
+                     "servicer centre at |r| = " + detail::to_str(r.norm()) + " m is outside the table's domain [" +
+                         detail::to_str(t.grid.r_min_m) + ", " + detail::to_str(t.grid.r_max_m) + "] m" +
+                         (t.path.empty() ? std::string() : " (table " + t.path + ")") +
+                         "; a table never extrapolates: build one with a wider domain");
+}
+
+[[noreturn]] [[gnu::cold]] [[gnu::noinline]] void throw_phi(double phi_S, double phi_T) {
+  if (!(std::abs(phi_S) <= kPhiMaxAbs)) detail::fail("phi_S", phi_S, "must be finite with |phi| <= 1e9 V");
+  detail::fail("phi_T", phi_T, "must be finite with |phi| <= 1e9 V");
+}
+
+// FNV-1a, 64 bit.
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ULL;
+  void bytes(const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ULL;
+  }
+  template <class T>
+  void pod(const T& v) {
+    bytes(&v, sizeof v);
+  }
+  void str(const std::string& s) {
+    pod(std::uint64_t(s.size()));
+    bytes(s.data(), s.size());
+  }
+};
+
+}  // namespace
+
+Eigen::Vector3d TableData::node_position(int face, int ia, int ib, int ir) const {
+  const int ax = face / 2, b = (ax + 1) % 3, c = (ax + 2) % 3;
+  const double h = kHalfPi / grid.n_face;
+  Eigen::Vector3d d;
+  d[ax] = face % 2 ? -1.0 : 1.0;
+  d[b] = std::tan(-kQuarterPi + (ia - 1) * h);
+  d[c] = std::tan(-kQuarterPi + (ib - 1) * h);
+  // u uniform from u_min = r_min / r_max (node 0, r_max) to 1 (node n_radial, r_min); the
+  // end nodes exactly on the radii.
+  const double u_min = grid.r_min_m / grid.r_max_m;
+  const double r = ir == grid.n_radial ? grid.r_min_m
+                   : ir == 0          ? grid.r_max_m
+                                      : grid.r_min_m / (u_min + ir * ((1.0 - u_min) / grid.n_radial));
+  return d.normalized() * r;
+}
+
+void validate_grid(const TableGrid& g, double contact_m, const std::string& field) {
+  detail::require_positive(field + ".r_min_m", g.r_min_m);
+  if (!(g.r_max_m > g.r_min_m * (1 + 1e-9) && std::isfinite(g.r_max_m)))
+    detail::fail(field + ".r_max_m", g.r_max_m, "must be finite and > r_min_m (" + detail::to_str(g.r_min_m) + " m)");
+  if (g.r_max_m > 1e6) detail::fail(field + ".r_max_m", g.r_max_m, "must be <= 1e6 m");
+  if (g.n_face < 4 || g.n_face > 256) detail::fail(field + ".n_face", g.n_face, "must be in 4..256 (cells along a cube-face edge)");
+  if (g.n_radial < 3 || g.n_radial > 1024) detail::fail(field + ".n_radial", g.n_radial, "must be in 3..1024 (cells in r_min / r)");
+  if (double(g.nodes()) * kTableStride * 8.0 > double(kMaxTableBytes))
+    detail::fail(field + ".n_face", g.n_face, "the table would exceed 4 GiB: lower n_face or n_radial");
+  if (!(g.r_min_m > contact_m))
+    detail::fail(field + ".r_min_m", g.r_min_m,
+                 "inside contact: a servicer sphere can touch a target sphere at |r| <= " + detail::to_str(contact_m) +
+                     " m (the largest target reach plus the servicer radius); need r_min_m > that");
+}
+
+// --- Evaluation ---
+
+TabulatedInteraction::TabulatedInteraction(std::shared_ptr<const TableData> table) : table_(std::move(table)) {
+  if (!table_) throw InvalidInput("table", "null", "a tabulated interaction needs a table");
+  const TableGrid& g = table_->grid;
+  validate_grid(g, -1.0);
+  if (long(table_->values.size()) != g.nodes() * kTableStride)
+    detail::fail("table.values.size", double(table_->values.size()),
+                 "must be nodes * " + std::to_string(kTableStride) + " = " + std::to_string(g.nodes() * kTableStride));
+  h_ = kHalfPi / g.n_face;
+  inv_h_ = 1.0 / h_;
+  u_min_ = g.r_min_m / g.r_max_m;
+  inv_k_ = g.n_radial / (1.0 - u_min_);
+  r_min2_ = g.r_min_m * g.r_min_m;
+  r_max2_ = g.r_max_m * g.r_max_m;
+}
+
+void TabulatedInteraction::coefficients(const Eigen::Vector3d& r, double* out) const {
+  const TableData& t = *table_;
+  const double r2 = r.squaredNorm();
+  if (!(r2 >= r_min2_ && r2 <= r_max2_)) throw_outside(r, t);  // NaN fails too
+  const TableGrid& g = t.grid;
+  const Eigen::Vector3d a = r.cwiseAbs();
+  int ax = 0;
+  if (a[1] > a[ax]) ax = 1;
+  if (a[2] > a[ax]) ax = 2;
+  const int face = 2 * ax + (r[ax] < 0 ? 1 : 0);
+  const int b = (ax + 1) % 3, c = (ax + 2) % 3;
+  const double inv = 1.0 / a[ax];
+  const double u = g.r_min_m / std::sqrt(r2);
+  // Stencil starts (array indices; the ghost node -1 is index 0) and local coordinates.
+  const double ta = (std::atan(r[b] * inv) + kQuarterPi) * inv_h_;
+  const double tb = (std::atan(r[c] * inv) + kQuarterPi) * inv_h_;
+  const int ia = std::min(std::max(int(ta), 0), g.n_face - 1);
+  const int ib = std::min(std::max(int(tb), 0), g.n_face - 1);
+  const double tr = (u - u_min_) * inv_k_;
+  const int jr = std::min(std::max(int(tr), 0), g.n_radial - 1);
+  const int ir = std::min(std::max(jr - 1, 0), g.n_radial - 3);
+  double wa[4], wb[4], wr[4];
+  lagrange4(ta - ia + 1, wa);
+  lagrange4(tb - ib + 1, wb);
+  lagrange4(tr - ir, wr);
+  using Node = Eigen::Matrix<double, kTableStride, 1>;
+  Node acc = Node::Zero();
+  const double* v = t.values.data();
+  const long step_b = long(g.nr()) * kTableStride, step_a = long(g.na()) * step_b;
+  const double* base = v + t.index(face, ia, ib, ir);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const double* p = base + i * step_a + j * step_b;
+      const double w = wa[i] * wb[j];
+      // The radial stencil first (one contiguous run of 4 nodes), then the angular weight.
+      Node col = wr[0] * Eigen::Map<const Node>(p);
+      for (int k = 1; k < 4; ++k) col += wr[k] * Eigen::Map<const Node>(p + k * kTableStride);
+      acc += w * col;
+    }
+  const double s2 = u * u;
+  for (int k = 0; k < 18; ++k) out[k] = acc[k] * s2;
+  out[TableChannel::C_SS] = acc[TableChannel::C_SS];
+  out[TableChannel::C_ST] = acc[TableChannel::C_ST] * u;
+  out[TableChannel::C_TT] = acc[TableChannel::C_TT];
+}
+
+void TabulatedInteraction::evaluate(const Eigen::Vector3d& r_ST_B, double phi_S, double phi_T, Result& out) const {
+  if (!(std::abs(phi_S) <= kPhiMaxAbs && std::abs(phi_T) <= kPhiMaxAbs)) throw_phi(phi_S, phi_T);
+  double c[kTableStride];
+  coefficients(r_ST_B, c);
+  using V = Eigen::Map<const Eigen::Vector3d>;
+  out.F_SS_B = V(c + TableChannel::F_SS);
+  out.F_ST_B = V(c + TableChannel::F_ST);
+  out.F_TT_B = V(c + TableChannel::F_TT);
+  out.L_SS_B = V(c + TableChannel::L_SS);
+  out.L_ST_B = V(c + TableChannel::L_ST);
+  out.L_TT_B = V(c + TableChannel::L_TT);
+  out.C_F << c[TableChannel::C_SS], c[TableChannel::C_ST], c[TableChannel::C_ST], c[TableChannel::C_TT];
+  out.q_S[0] = c[TableChannel::C_SS] * phi_S + c[TableChannel::C_ST] * phi_T;
+  out.q_T[0] = c[TableChannel::C_ST] * phi_S + c[TableChannel::C_TT] * phi_T;
+  out.F_T_B = out.force_target(phi_S, phi_T);
+  out.L_T_B = out.torque(phi_S, phi_T);
+  out.F_S_B = -out.F_T_B;
+}
+
+// --- Building ---
+
+TableData build_table(const SamplerFactory& sampler, const TableGrid& grid, int threads,
+                      const BuildProgress& progress) {
+  return build_table(lines_of(sampler), grid, threads, progress);
+}
+
+TableData build_table(const LineSamplerFactory& sampler, const TableGrid& grid, int threads,
+                      const BuildProgress& progress) {
+  validate_grid(grid, -1.0);
+  TableData t;
+  t.grid = grid;
+  const long n = grid.nodes();
+  t.values.assign(std::size_t(n) * kTableStride, 0.0);
+  const int na = grid.na(), nr = grid.nr();
+  const long lines = n / nr;  // one work item: the nr nodes along one direction
+  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  threads = int(std::min<long>(threads, lines));
+  std::atomic<long> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    try {
+      const LineFn f = sampler();
+      Eigen::Matrix3Xd P(3, nr);
+      std::vector<double> buf(std::size_t(nr) * kTableStride);
+      for (;;) {
+        const long line = next.fetch_add(1);
+        if (line >= lines || failed.load()) return;
+        const int ib = int(line % na), ia = int((line / na) % na), face = int(line / (long(na) * na));
+        for (int ir = 0; ir < nr; ++ir) P.col(ir) = t.node_position(face, ia, ib, ir);
+        std::fill(buf.begin(), buf.end(), 0.0);
+        f(P, buf.data());
+        for (int ir = 0; ir < nr; ++ir) {
+          double* v = buf.data() + ir * kTableStride;
+          scale_out(grid.r_min_m / P.col(ir).norm(), v);
+          for (int c = 0; c < kTableStride; ++c)
+            if (!std::isfinite(v[c]))
+              throw NumericalError("table build: non-finite coefficient " + std::to_string(c) + " at node r = [" +
+                                   detail::to_str(P.col(ir).transpose()) + "] m");
+        }
+        std::copy(buf.begin(), buf.end(), t.values.begin() + line * nr * kTableStride);
+        done.fetch_add(nr);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < threads; ++i) pool.emplace_back(work);
+  while (done.load() < n && !failed.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (progress) progress(std::min(done.load(), n), n);
+  }
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+  if (progress) progress(n, n);
+  return t;
+}
+
+TableAccuracy measure_accuracy(const TabulatedInteraction& table, const CoefficientFn& model, long n_points,
+                               std::uint64_t seed, double phi_S_V, double phi_T_V) {
+  const TableGrid& g = table.table().grid;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(g.r_min_m, g.r_max_m);
+  TableAccuracy acc;
+  acc.n_points = n_points;
+  acc.phi_S_V = phi_S_V, acc.phi_T_V = phi_T_V;
+  std::vector<double> L_err, L_norm, LST_err, LST_norm;
+  double ref[kTableStride], tab[kTableStride];
+  using V = Eigen::Map<const Eigen::Vector3d>;
+  for (long k = 0; k < n_points; ++k) {
+    Eigen::Vector3d d(normal(rng), normal(rng), normal(rng));
+    const Eigen::Vector3d p = d.normalized() * uniform(rng);
+    std::fill(ref, ref + kTableStride, 0.0);
+    model(p, ref);
+    table.coefficients(p, tab);
+    for (double sS : {phi_S_V, -phi_S_V}) {
+      const double a = sS * sS, b = sS * phi_T_V, c = phi_T_V * phi_T_V;
+      const auto comb = [&](const double* x, int o) {
+        return Eigen::Vector3d(a * V(x + o) + b * V(x + o + 3) + c * V(x + o + 6));
+      };
+      const Eigen::Vector3d F_ref = comb(ref, TableChannel::F_SS), F_tab = comb(tab, TableChannel::F_SS);
+      const Eigen::Vector3d L_ref = comb(ref, TableChannel::L_SS), L_tab = comb(tab, TableChannel::L_SS);
+      acc.F_rel_max = std::max(acc.F_rel_max, (F_tab - F_ref).norm() / F_ref.norm());
+      L_err.push_back((L_tab - L_ref).norm());
+      L_norm.push_back(L_ref.norm());
+    }
+    LST_err.push_back((V(tab + TableChannel::L_ST) - V(ref + TableChannel::L_ST)).norm());
+    LST_norm.push_back(V(ref + TableChannel::L_ST).norm());
+    double cmax = 0, cerr = 0;
+    for (int i = TableChannel::C_SS; i <= TableChannel::C_TT; ++i) {
+      cmax = std::max(cmax, std::abs(ref[i]));
+      cerr = std::max(cerr, std::abs(tab[i] - ref[i]));
+    }
+    acc.C_rel_max = std::max(acc.C_rel_max, cerr / cmax);
+  }
+  const auto rel = [](const std::vector<double>& err, std::vector<double> norm) {
+    if (norm.empty()) return 0.0;
+    std::vector<double> sorted = norm;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double floor = 0.01 * sorted[sorted.size() / 2];
+    double m = 0;
+    for (std::size_t i = 0; i < err.size(); ++i) m = std::max(m, err[i] / std::max(norm[i], floor));
+    return m;
+  };
+  acc.L_rel_max = rel(L_err, L_norm);
+  acc.L_ST_rel_max = rel(LST_err, LST_norm);
+  return acc;
+}
+
+namespace {
+struct MsmModel {
+  Eigen::Matrix3Xd rho, s;  // target sphere centres (from the CM), servicer offsets
+  Eigen::VectorXd R_T, R_S;
+  Eigen::MatrixXd M, S_SS;  // S_TT^-1, servicer self-elastance
+  Eigen::MatrixXd L_TT;     // Cholesky factor of S_TT (lower)
+  Eigen::VectorXd w;        // S_TT^-1 1
+  double k_c = kCoulomb;
+};
+}  // namespace
+
+LineSamplerFactory msm_line_sampler(const SphereSet<Eigen::Dynamic>& target,
+                                    const SphereSet<Eigen::Dynamic>& servicer, double k_c) {
+  // The constant blocks once, validated as the engine's MSM does.
+  const MsmInteraction<Eigen::Dynamic, Eigen::Dynamic> check(target, servicer, k_c);
+  auto m = std::make_shared<MsmModel>();
+  m->rho = target.r_B();
+  m->s = servicer.r_B();
+  m->R_T = target.radius();
+  m->R_S = servicer.radius();
+  m->k_c = k_c;
+  const Eigen::Index nT = target.size(), nS = servicer.size();
+  Eigen::MatrixXd S_TT(nT, nT);
+  for (Eigen::Index i = 0; i < nT; ++i)
+    for (Eigen::Index j = 0; j < nT; ++j)
+      S_TT(i, j) = i == j ? 1.0 / m->R_T[i] : 1.0 / (m->rho.col(i) - m->rho.col(j)).norm();
+  const Eigen::LLT<Eigen::MatrixXd> llt_TT(S_TT);
+  m->L_TT = llt_TT.matrixL();
+  m->M = llt_TT.solve(Eigen::MatrixXd::Identity(nT, nT));
+  m->w = m->M * Eigen::VectorXd::Ones(nT);
+  m->S_SS.resize(nS, nS);
+  for (Eigen::Index i = 0; i < nS; ++i)
+    for (Eigen::Index j = 0; j < nS; ++j)
+      m->S_SS(i, j) = i == j ? 1.0 / m->R_S[i] : 1.0 / (m->s.col(i) - m->s.col(j)).norm();
+  std::shared_ptr<const MsmModel> shared = m;
+  return [shared]() -> LineFn {
+    // Scratch per thread.
+    auto C = std::make_shared<Eigen::MatrixXd>(), Y = std::make_shared<Eigen::MatrixXd>();
+    auto Z = std::make_shared<Eigen::MatrixXd>(), X_T = std::make_shared<Eigen::MatrixXd>();
+    auto X_S = std::make_shared<Eigen::MatrixXd>();
+    return [shared, C, Y, Z, X_T, X_S](const Eigen::Matrix3Xd& P, double* out_all) {
+      const MsmModel& mm = *shared;
+      const Eigen::Index nT = mm.rho.cols(), nS = mm.s.cols(), K = P.cols();
+      const double inv_k = 1.0 / mm.k_c;
+      // The coupling blocks of all K points side by side: the solves below then run as one
+      // blocked triangular solve and one product, several times faster than K small ones.
+      C->resize(nT, K * nS);
+      for (Eigen::Index k = 0; k < K; ++k)
+        for (Eigen::Index j = 0; j < nS; ++j) {
+          const Eigen::Vector3d p = P.col(k) + mm.s.col(j);
+          for (Eigen::Index i = 0; i < nT; ++i) {
+            const double d = (mm.rho.col(i) - p).norm();
+            if (!(d > mm.R_T[i] + mm.R_S[j]))
+              throw InvalidInput("r_ST_B", detail::to_str(P.col(k).transpose()),
+                                 "servicer sphere " + std::to_string(j) + " overlaps target sphere " + std::to_string(i));
+            (*C)(i, k * nS + j) = 1.0 / d;
+          }
+        }
+      // Sigma = S_SS - C^T S_TT^-1 C = S_SS - Y^T Y with Y = L^-1 C: one triangular solve, half
+      // the flops of forming S_TT^-1 C (the target charges need S_TT^-1 only on two vectors).
+      *Y = mm.L_TT.triangularView<Eigen::Lower>().solve(*C);
+      X_S->resize(nS, 2 * K);
+      Z->resize(nT, 2 * K);
+      for (Eigen::Index k = 0; k < K; ++k) {
+        Eigen::MatrixXd Sigma = mm.S_SS;
+        Sigma.selfadjointView<Eigen::Lower>().rankUpdate(Y->middleCols(k * nS, nS).transpose(), -1.0);
+        const Eigen::LLT<Eigen::MatrixXd> llt(Sigma);  // reads the lower half
+        double ratio = 0;
+        if (llt.info() == Eigen::Success)
+          ratio = (llt.matrixLLT().diagonal().array().square() * mm.R_S.array()).minCoeff();
+        if (!(ratio > kRcondMin))
+          throw NumericalError("table build: MSM elastance ill-conditioned at r_ST_B = [" +
+                               detail::to_str(P.col(k).transpose()) + "] m");
+        Eigen::MatrixXd rhs(nS, 2);
+        rhs.col(0).setOnes();
+        rhs.col(1) = -C->middleCols(k * nS, nS).transpose() * mm.w;
+        X_S->middleCols(2 * k, 2) = llt.solve(rhs);  // [xa_S, xb_S]
+        Z->middleCols(2 * k, 2).noalias() = C->middleCols(k * nS, nS) * X_S->middleCols(2 * k, 2);
+      }
+      X_T->noalias() = -mm.M * (*Z);  // [xa_T, xb_T] = [0, w] - S_TT^-1 C X_S
+      for (Eigen::Index k = 0; k < K; ++k) {
+        double* out = out_all + k * kTableStride;
+        const Eigen::Vector3d r = P.col(k);
+        X_T->col(2 * k + 1) += mm.w;
+        Eigen::Vector3d F[3], L[3];
+        for (auto& v : F) v.setZero();
+        for (auto& v : L) v.setZero();
+        for (Eigen::Index i = 0; i < nT; ++i) {
+          const double xa_i = (*X_T)(i, 2 * k), xb_i = (*X_T)(i, 2 * k + 1);
+          Eigen::Vector3d f[3] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+          for (Eigen::Index j = 0; j < nS; ++j) {
+            // Eq (4a) per pair, on target sphere i: x_j x_i d / (k |d|^3), d = rho_i - p_j.
+            const double c = (*C)(i, k * nS + j);
+            const Eigen::Vector3d e = (mm.rho.col(i) - r - mm.s.col(j)) * (c * c * c * inv_k);
+            const double xa_j = (*X_S)(j, 2 * k), xb_j = (*X_S)(j, 2 * k + 1);
+            f[0] += (xa_j * xa_i) * e;
+            f[1] += (xa_j * xb_i + xb_j * xa_i) * e;
+            f[2] += (xb_j * xb_i) * e;
+          }
+          for (int q = 0; q < 3; ++q) {
+            F[q] += f[q];
+            L[q] += mm.rho.col(i).cross(f[q]);  // eq (4b): about the target CM
+          }
+        }
+        for (int q = 0; q < 3; ++q)
+          for (int d = 0; d < 3; ++d) {
+            out[TableChannel::F_SS + 3 * q + d] = F[q][d];
+            out[TableChannel::L_SS + 3 * q + d] = L[q][d];
+          }
+        out[TableChannel::C_SS] = X_S->col(2 * k).sum() * inv_k;
+        // C_TS = C_ST (reciprocity): their mean keeps the stored matrix symmetric exactly.
+        out[TableChannel::C_ST] = 0.5 * (X_T->col(2 * k).sum() + X_S->col(2 * k + 1).sum()) * inv_k;
+        out[TableChannel::C_TT] = X_T->col(2 * k + 1).sum() * inv_k;
+      }
+    };
+  };
+}
+
+SamplerFactory msm_sampler(const SphereSet<Eigen::Dynamic>& target, const SphereSet<Eigen::Dynamic>& servicer,
+                           double k_c) {
+  const LineSamplerFactory lines = msm_line_sampler(target, servicer, k_c);
+  return [lines]() -> CoefficientFn {
+    const LineFn f = lines();
+    return [f](const Eigen::Vector3d& r, double* out) { f(Eigen::Matrix3Xd(r), out); };
+  };
+}
+
+LineSamplerFactory lines_of(const SamplerFactory& points) {
+  return [points]() -> LineFn {
+    const CoefficientFn f = points();
+    return [f](const Eigen::Matrix3Xd& P, double* out) {
+      for (Eigen::Index k = 0; k < P.cols(); ++k) f(P.col(k), out + k * kTableStride);
+    };
+  };
+}
+
+double contact_distance_m(const SphereSet<Eigen::Dynamic>& target, const SphereSet<Eigen::Dynamic>& servicer) {
+  double t = 0, s = 0;
+  for (Eigen::Index i = 0; i < target.size(); ++i) t = std::max(t, target.r_B().col(i).norm() + target.radius()[i]);
+  for (Eigen::Index j = 0; j < servicer.size(); ++j)
+    s = std::max(s, servicer.r_B().col(j).norm() + servicer.radius()[j]);
+  return t + s;
+}
+
+std::uint64_t table_key(const SphereSet<Eigen::Dynamic>& target, const SphereSet<Eigen::Dynamic>& servicer,
+                        double k_c, const TableGrid& grid, const std::string& source) {
+  Fnv f;
+  f.str("touchless-table");
+  f.pod(kTableFormatVersion);
+  f.str(source);
+  for (const SphereSet<Eigen::Dynamic>* set : {&target, &servicer}) {
+    f.pod(std::int64_t(set->size()));
+    for (Eigen::Index i = 0; i < set->size(); ++i) {
+      f.pod(set->radius()[i]);
+      for (int d = 0; d < 3; ++d) f.pod(set->r_B()(d, i));
+    }
+  }
+  f.pod(k_c);
+  f.pod(grid.r_min_m);
+  f.pod(grid.r_max_m);
+  f.pod(std::int32_t(grid.n_face));
+  f.pod(std::int32_t(grid.n_radial));
+  return f.h;
+}
+
+// --- Files ---
+// Layout (little-endian, as written by this machine): magic "TLTABLE\0", u32 version, u32 0,
+// u64 key, f64 r_min, r_max, servicer radius, contact, k_c, i32 n_face, n_radial, channels,
+// stride, i64 held-out points, f64 phi_S, phi_T, F, L, L_ST, C errors, u32 description
+// length, description, u64 value count, f64 values, u64 FNV-1a of every byte before it.
+
+namespace {
+struct Writer {
+  std::string b;
+  template <class T>
+  void pod(const T& v) {
+    b.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+};
+struct Reader {
+  const std::string& b;
+  const std::string& path;
+  std::size_t at = 0;
+  [[noreturn]] void fault(const std::string& why) const { throw InvalidInput("truth_table", path, why); }
+  template <class T>
+  T pod(const char* what) {
+    T v;
+    if (b.size() - at < sizeof v)
+      fault("truncated: the file ends at byte " + std::to_string(b.size()) + " while reading " + what);
+    std::memcpy(&v, b.data() + at, sizeof v);
+    at += sizeof v;
+    return v;
+  }
+};
+}  // namespace
+
+std::string serialize_table(const TableData& t) {
+  Writer w;
+  w.b.append(kMagic, 8);
+  w.pod(kTableFormatVersion);
+  w.pod(std::uint32_t(0));
+  w.pod(t.key);
+  for (double v : {t.grid.r_min_m, t.grid.r_max_m, t.servicer_radius_m, t.contact_m, t.k_c}) w.pod(v);
+  for (std::int32_t v : {std::int32_t(t.grid.n_face), std::int32_t(t.grid.n_radial), std::int32_t(kTableChannels),
+                         std::int32_t(kTableStride)})
+    w.pod(v);
+  const TableAccuracy& a = t.accuracy;
+  w.pod(std::int64_t(a.n_points));
+  for (double v : {a.phi_S_V, a.phi_T_V, a.F_rel_max, a.L_rel_max, a.L_ST_rel_max, a.C_rel_max}) w.pod(v);
+  w.pod(std::uint32_t(t.description.size()));
+  w.b += t.description;
+  w.pod(std::uint64_t(t.values.size()));
+  w.b.append(reinterpret_cast<const char*>(t.values.data()), t.values.size() * sizeof(double));
+  Fnv f;
+  f.bytes(w.b.data(), w.b.size());
+  w.pod(f.h);
+  return w.b;
+}
+
+void save_table(const TableData& t, const std::string& path) {
+  const std::string bytes = serialize_table(t);
+  const std::string tmp = path + ".tmp" + std::to_string(std::hash<std::thread::id>()(std::this_thread::get_id()));
+  {
+    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+    if (!os) throw InvalidInput("table path", path, "cannot write the table file");
+    os.write(bytes.data(), std::streamsize(bytes.size()));
+    if (!os) throw InvalidInput("table path", path, "writing the table file failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw InvalidInput("table path", path, "cannot move the table file into place");
+  }
+}
+
+TableData parse_table(const std::string& bytes, const std::string& path) {
+  Reader r{bytes, path};
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0)
+    r.fault("not a touchless table file (its first bytes are not \"TLTABLE\")");
+  r.at = 8;
+  const auto version = r.pod<std::uint32_t>("the format version");
+  if (version != kTableFormatVersion)
+    r.fault("format version " + std::to_string(version) + "; this build reads version " +
+            std::to_string(kTableFormatVersion) + ": rebuild the table");
+  r.pod<std::uint32_t>("the header");
+  TableData t;
+  t.path = path;
+  t.key = r.pod<std::uint64_t>("the key");
+  t.grid.r_min_m = r.pod<double>("r_min_m");
+  t.grid.r_max_m = r.pod<double>("r_max_m");
+  t.servicer_radius_m = r.pod<double>("the servicer radius");
+  t.contact_m = r.pod<double>("the contact distance");
+  t.k_c = r.pod<double>("k_c");
+  t.grid.n_face = r.pod<std::int32_t>("n_face");
+  t.grid.n_radial = r.pod<std::int32_t>("n_radial");
+  const auto channels = r.pod<std::int32_t>("the channel count");
+  const auto stride = r.pod<std::int32_t>("the node stride");
+  t.accuracy.n_points = r.pod<std::int64_t>("the accuracy record");
+  for (double* v : {&t.accuracy.phi_S_V, &t.accuracy.phi_T_V, &t.accuracy.F_rel_max, &t.accuracy.L_rel_max,
+                    &t.accuracy.L_ST_rel_max, &t.accuracy.C_rel_max})
+    *v = r.pod<double>("the accuracy record");
+  const auto desc = r.pod<std::uint32_t>("the description length");
+  if (desc > bytes.size() - r.at)
+    r.fault("truncated: the description of " + std::to_string(desc) + " bytes runs past the end of the file");
+  t.description = bytes.substr(r.at, desc);
+  r.at += desc;
+  const auto n_values = r.pod<std::uint64_t>("the value count");
+  // The checksum before the contents' meaning: a flipped bit anywhere is "corrupted".
+  if (n_values > (bytes.size() - r.at) / sizeof(double))
+    r.fault("truncated: " + std::to_string(bytes.size()) + " bytes hold fewer than the " + std::to_string(n_values) +
+            " values the header announces");
+  const std::size_t values_at = r.at;
+  r.at += n_values * sizeof(double);
+  const std::size_t end = r.at;
+  const auto sum = r.pod<std::uint64_t>("the checksum");
+  if (r.at != bytes.size())
+    r.fault("corrupted: " + std::to_string(bytes.size() - r.at) + " trailing bytes after the checksum");
+  Fnv f;
+  f.bytes(bytes.data(), end);
+  if (f.h != sum) r.fault("corrupted: the checksum does not match the contents");
+  if (channels != kTableChannels || stride != kTableStride)
+    r.fault("corrupted: " + std::to_string(channels) + " channels with stride " + std::to_string(stride) + ", expected " +
+            std::to_string(kTableChannels) + " and " + std::to_string(kTableStride));
+  try {
+    validate_grid(t.grid, -1.0);
+  } catch (const InvalidInput& e) {
+    r.fault(std::string("corrupted grid: ") + e.what());
+  }
+  if (long(n_values) != t.grid.nodes() * kTableStride)
+    r.fault("corrupted: " + std::to_string(n_values) + " values for a grid of " + std::to_string(t.grid.nodes()) +
+            " nodes");
+  t.values.resize(n_values);
+  std::memcpy(t.values.data(), bytes.data() + values_at, n_values * sizeof(double));
+  // Coefficients are ~1e-10 F and ~1e-12 N/V^2; far larger ones would overflow the result.
+  for (double v : t.values)
+    if (!(std::abs(v) <= 1e30)) r.fault("corrupted: a node value that is not finite or beyond 1e30");
+  return t;
+}
+
+TableData load_table(const std::string& path) {
+  std::ifstream is(path, std::ios::binary);
+  if (!is) throw InvalidInput("truth_table", path, "cannot open the table file");
+  std::ostringstream ss;
+  ss << is.rdbuf();
+  return parse_table(ss.str(), path);
+}
+
+std::shared_ptr<const TableData> load_table_shared(const std::string& path) {
+  static std::mutex mutex;
+  static std::map<std::string, std::tuple<std::uintmax_t, std::filesystem::file_time_type,
+                                          std::shared_ptr<const TableData>>>
+      cache;
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw InvalidInput("truth_table", path, "cannot open the table file");
+  const auto mtime = std::filesystem::last_write_time(path, ec);
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(path);
+  if (it != cache.end() && std::get<0>(it->second) == size && std::get<1>(it->second) == mtime)
+    return std::get<2>(it->second);
+  auto t = std::make_shared<const TableData>(load_table(path));
+  if (cache.size() >= 8) cache.clear();  // a few tables per process; more is a misuse
+  cache[path] = {size, mtime, t};
+  return t;
+}
+
+}  // namespace touchless

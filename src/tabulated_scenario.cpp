@@ -1,0 +1,96 @@
+// The scenario's tabulated truth (tabulated.hpp, docs/fields.md "Tabulated interactions"):
+// the truth and servicer models a table replaces, its key, building and checking it.
+#include <algorithm>
+#include <sstream>
+
+#include "touchless/mass.hpp"
+#include "touchless/orbit.hpp"
+#include "touchless/scenario.hpp"
+#include "touchless/tabulated.hpp"
+
+namespace touchless {
+
+// --- The scenario's tabulated truth ---
+
+SphereSet<Eigen::Dynamic> scenario_truth_target(const Scenario& s) {
+  return truth_spheres_from_O(s).shifted(target_mass_properties(s).cm_B_m);
+}
+
+SphereSet<Eigen::Dynamic> scenario_truth_servicer(const Scenario& s) {
+  if (s.servicer_spheres > 1) return servicer_surface_model(s.servicer_radius_m, s.servicer_spheres);
+  return SphereSet<Eigen::Dynamic>(Eigen::VectorXd::Constant(1, s.servicer_radius_m), Eigen::Matrix3Xd::Zero(3, 1),
+                                   "servicer");
+}
+
+std::uint64_t scenario_table_key(const Scenario& s, const TableGrid& grid) {
+  return table_key(scenario_truth_target(s), scenario_truth_servicer(s), s.k_c, grid);
+}
+
+TableData build_scenario_table(const Scenario& s, const TableGrid& grid, int threads, const BuildProgress& progress,
+                               long heldout) {
+  const SphereSet<Eigen::Dynamic> target = scenario_truth_target(s), servicer = scenario_truth_servicer(s);
+  const double contact = contact_distance_m(target, servicer);
+  validate_grid(grid, contact);
+  TableData t = build_table(msm_line_sampler(target, servicer, s.k_c), grid, threads, progress);
+  const SamplerFactory sampler = msm_sampler(target, servicer, s.k_c);
+  t.key = table_key(target, servicer, s.k_c, grid);
+  t.k_c = s.k_c;
+  t.contact_m = contact;
+  double R = 0;
+  for (Eigen::Index j = 0; j < servicer.size(); ++j) R = std::max(R, servicer.r_B().col(j).norm() + servicer.radius()[j]);
+  t.servicer_radius_m = R;
+  std::ostringstream d;
+  d << "msm truth '" << (s.truth_model ? s.truth_model->name : "truth_spheres=" + std::to_string(s.truth_spheres))
+    << "' (" << target.size() << " target spheres, from the true CM), servicer " << servicer.size()
+    << " sphere(s) of outer radius " << R << " m, k_c " << s.k_c;
+  t.description = d.str();
+  const auto tab = std::make_shared<const TableData>(t);
+  const TabulatedInteraction ti(tab);
+  if (heldout > 0)
+    t.accuracy = measure_accuracy(ti, sampler(), heldout, 12345, s.phi_max_V, s.phi_T_V == 0 ? -20e3 : s.phi_T_V);
+  return t;
+}
+
+void check_table_domain(const Scenario& s, const TableData& t, const Vector6d& X_r) {
+  const double lo = t.grid.r_min_m, hi = t.grid.r_max_m;
+  const auto refuse = [&](const std::string& field, const std::string& value, double r) {
+    throw InvalidInput(field, value,
+                       "the servicer would be at |r| = " + detail::to_str(r) + " m, outside the domain [" +
+                           detail::to_str(lo) + ", " + detail::to_str(hi) + "] m of truth_table " + s.truth_table +
+                           ": a table never extrapolates; build one with a wider domain");
+  };
+  if (s.relative_motion == RelativeMotion::FixedInertial) {
+    const double r = s.fixed_offset_N_m.norm();
+    if (!(r >= lo && r <= hi)) refuse("fixed_offset_N_m", detail::to_str(s.fixed_offset_N_m.transpose()), r);
+    return;
+  }
+  if (s.hold_N_m) {
+    const double r = s.hold_N_m->norm();
+    if (!(r >= lo && r <= hi)) refuse("hold_N_m", detail::to_str(s.hold_N_m->transpose()), r);
+  }
+  if (s.r0_H_m || s.hold_N_m) return;  // a transfer: guarded at every evaluation
+  // The reference orbit over the run (one period without along-track drift), 200 samples a period.
+  const double n = s.mean_motion_rad_s, period = 2 * kPi / n;
+  const double span = X_r[2] == 0 ? std::min(s.hours * 3600.0, period) : s.hours * 3600.0;  // X_r[2]: x_off
+  const int samples = int(std::min(20000.0, std::max(200.0, 200.0 * span / period)));
+  for (int k = 0; k <= samples; ++k) {
+    Eigen::Vector3d r, v;
+    lroe_to_rv(X_r, n, span * k / samples, r, v);
+    const double d = r.norm();
+    if (!(d >= lo && d <= hi)) refuse("X_r_m", detail::to_str(X_r.transpose()), d);
+  }
+}
+
+TabulatedInteraction scenario_tabulated_truth(const Scenario& s) {
+  const std::shared_ptr<const TableData> t = load_table_shared(s.truth_table);
+  const std::uint64_t want = scenario_table_key(s, t->grid);
+  if (t->key != want) {
+    std::ostringstream m;
+    m << "built for another truth model, servicer, k_c or CM (table key " << std::hex << t->key
+      << ", this scenario's " << want << "): rebuild it (touchless.tables)";
+    throw InvalidInput("truth_table", s.truth_table, m.str());
+  }
+  return TabulatedInteraction(t);
+}
+
+}  // namespace touchless
