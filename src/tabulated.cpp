@@ -94,6 +94,8 @@ Eigen::Vector3d TableData::node_position(int face, int ia, int ib, int ir) const
 
 void validate_grid(const TableGrid& g, double contact_m, const std::string& field) {
   detail::require_positive(field + ".r_min_m", g.r_min_m);
+  // A millimetre at least: the direction of a position is then well defined in double.
+  if (!(g.r_min_m >= 1e-3)) detail::fail(field + ".r_min_m", g.r_min_m, "must be >= 1e-3 m");
   if (!(g.r_max_m > g.r_min_m * (1 + 1e-9) && std::isfinite(g.r_max_m)))
     detail::fail(field + ".r_max_m", g.r_max_m, "must be finite and > r_min_m (" + detail::to_str(g.r_min_m) + " m)");
   if (g.r_max_m > 1e6) detail::fail(field + ".r_max_m", g.r_max_m, "must be <= 1e6 m");

@@ -17,7 +17,8 @@ fidelity_module = sys.modules["touchless.studies.fidelity"]
 CM = np.array([0.0, 0.238, 0.9775])
 
 
-def test_fidelity_study_quick(tmp_path) -> None:
+def test_fidelity_study_quick(tmp_path, monkeypatch) -> None:
+    monkeypatch.setenv("TOUCHLESS_CACHE_DIR", str(tmp_path / "tables"))  # the detumble truths' tables
     s = touchless.studies.fidelity(tmp_path, n=4, hours=0.5, quick=True, targets=("box-and-panel",),
                                    r_stars=(12.5, 17.5), log=lambda _: None)
     for name in ("fidelity_errors.csv", "fidelity_detumble.csv", "fidelity_separation.csv", "fidelity_errors.png",
@@ -36,6 +37,8 @@ def test_fidelity_study_quick(tmp_path) -> None:
         assert many["dF_median"] < one["dF_median"]
     det = {r["control"]: r for r in summary["detumble"] if r["preset"] == "fig8"}
     assert all(r["T_end_over_T0"] < 1.0 for r in det.values())   # every controller drains energy in 0.5 h
+    assert all(r["tabulated"] for r in det.values())  # the truth through its cached table
+    assert len(list((tmp_path / "tables").glob("*.tltab"))) == 2  # fig8 and fig14: two CMs
     assert sorted((tmp_path / "models").glob("*.toml"))
 
 

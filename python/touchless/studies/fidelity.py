@@ -187,11 +187,12 @@ def _best_truth(rows: list[dict], target: str) -> str:
     return min(cand, key=lambda r: r["dF_median"] + r["dL_median"])["model"]
 
 
-def _run(preset: str, hours: float, truth: dict, control: dict, **kw: Any) -> dict:
+def _run(preset: str, hours: float, truth: dict, control: dict, tabulated: bool = False, **kw: Any) -> dict:
     """One run, the truth's servicer polarising (SERVICER_SPHERES spheres; the control model
     keeps one); a refused scenario or a failed run is reported, not raised (the partial
-    history's numbers are kept)."""
-    from .. import SimulationError, _core
+    history's numbers are kept). tabulated: the truth through its cached table
+    (touchless.tables, docs/fields.md "Tabulated interactions"; built on first use)."""
+    from .. import SimulationError, _core, tables
     from ..result import Result
     from ..scenarios import scenario
 
@@ -199,6 +200,8 @@ def _run(preset: str, hours: float, truth: dict, control: dict, **kw: Any) -> di
     try:
         s = scenario(preset, hours=hours, truth_model={k: truth[k] for k in keys},
                      control_model={k: control[k] for k in keys}, servicer_spheres=SERVICER_SPHERES, **kw)
+        if tabulated:
+            s.truth_table = str(tables.ensure_table(s, progress=False))
         r = Result.from_core(_core.simulate(s))
     except SimulationError as e:
         r = e.partial if isinstance(e.partial, Result) else Result.from_core(e.partial)
@@ -216,6 +219,12 @@ def _run(preset: str, hours: float, truth: dict, control: dict, **kw: Any) -> di
             "switches": int(r.stats["switches"])}
 
 
+#: The detumble runs take the truth from its table (one build per truth and CM, cached; T(24 h)
+#: within a few 1e-7 of the direct truth, docs/fields.md). The separation runs stay direct:
+#: their r* reach down to the table's inner radius.
+TABULATED_DETUMBLE = True
+
+
 def detumble(models: dict[str, dict[str, dict]], rows: list[dict], hours: float, log: Callable[[str], None]) -> list[dict]:
     """fig8 and fig14 (box-and-panel) and the cylinder preset with the best fitted truth."""
     out = []
@@ -228,8 +237,8 @@ def detumble(models: dict[str, dict[str, dict]], rows: list[dict], hours: float,
         controls = [m for m in models[tname] if m.startswith("table3") or m in ("vmsm-1", "vmsm-2", "vmsm-3", "vmsm-5")]
         for c in [truth_name, *controls]:
             t0 = time.perf_counter()
-            res = _run(preset, hours, truth, models[tname][c])
-            out.append({"preset": preset, "truth": truth_name, "control": c, **res})
+            res = _run(preset, hours, truth, models[tname][c], tabulated=TABULATED_DETUMBLE)
+            out.append({"preset": preset, "truth": truth_name, "control": c, "tabulated": TABULATED_DETUMBLE, **res})
             log(f"detumble {preset}: truth {truth_name}, control {c}: {time.perf_counter() - t0:.1f} s")
     return out
 
