@@ -11,6 +11,11 @@
 //     (N = 1, 2, 3, 10, 30, 100): scaling with the target sphere count.
 //  d. BM_Msm3_TotalsOnly: charges, F and L without the decomposition (what the reference
 //     simulator's update computes), the floor of the Schur path (bench_baselines.hpp).
+//  e. BM_Tabulated: one evaluation of a tabulated interaction (tabulated.hpp: all 21
+//     coefficients, force, torque, charges) at the default grid (24 x 24 per face, 24 radial,
+//     12.5-40 m); its cost depends on the grid, not on the model it was built from, so the
+//     table is built here from Table 3's 3-sphere model. *_scattered: random positions over
+//     the whole shell (every evaluation in other cache lines).
 // Every iteration takes the next position of a 64-entry ring at 17.5 m (bench_common.hpp).
 // Before running, main() checks that every variant agrees with the engine.
 #include <benchmark/benchmark.h>
@@ -21,6 +26,8 @@
 #include "bench_baselines.hpp"
 #include "bench_common.hpp"
 #include "touchless/msm.hpp"
+#include "touchless/tabulated.hpp"
+#include <random>
 
 using namespace touchless;
 using namespace touchless::bench;
@@ -158,6 +165,45 @@ bool check_all() {
 }
 
 }  // namespace
+
+// e
+std::shared_ptr<const TableData> bench_table() {
+  static const std::shared_ptr<const TableData> t = [] {
+    const SphereSet<3> p = paper_target<3>();
+    const SphereSet<Eigen::Dynamic> target(Eigen::VectorXd(p.radius()), Eigen::Matrix3Xd(p.r_B()));
+    const SphereSet<Eigen::Dynamic> serv(Eigen::VectorXd::Constant(1, servicer().radius()[0]),
+                                         Eigen::Matrix3Xd::Zero(3, 1));
+    TableGrid g;
+    g.r_min_m = 12.5;
+    return std::make_shared<const TableData>(build_table(msm_sampler(target, serv, kCoulomb), g, 1));
+  }();
+  return t;
+}
+
+void BM_Tabulated(benchmark::State& state) {
+  const TabulatedInteraction ti(bench_table());
+  TabulatedResult res;
+  evaluate_on_ring(state, ti, res);
+  state.counters["table_MB"] = double(ti.table().values.size() * 8) / 1e6;
+}
+
+void BM_Tabulated_scattered(benchmark::State& state) {
+  const TabulatedInteraction ti(bench_table());
+  TabulatedResult res;
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> r(12.5, 40.0);
+  std::vector<Eigen::Vector3d> pos(4096);
+  for (auto& p : pos) p = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * r(rng);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    ti.evaluate(pos[k], kPhiS, kPhiT, res);
+    benchmark::DoNotOptimize(res);
+    k = (k + 1) & 4095;
+  }
+}
+BENCHMARK(BM_Tabulated);
+BENCHMARK(BM_Tabulated_scattered);
 
 // a
 void BM_Msm3_TotalsOnly(benchmark::State& state) {

@@ -122,8 +122,10 @@ TabulatedInteraction::TabulatedInteraction(std::shared_ptr<const TableData> tabl
   inv_h_ = 1.0 / h_;
   u_min_ = g.r_min_m / g.r_max_m;
   inv_k_ = g.n_radial / (1.0 - u_min_);
-  r_min2_ = g.r_min_m * g.r_min_m;
-  r_max2_ = g.r_max_m * g.r_max_m;
+  // The radii themselves are inside up to rounding (found by fuzz_table: a direction scaled to
+  // r_min came out 1 ulp short); beyond 1e-12 relative the position is refused.
+  r_min2_ = g.r_min_m * g.r_min_m * (1 - 2e-12);
+  r_max2_ = g.r_max_m * g.r_max_m * (1 + 2e-12);
 }
 
 void TabulatedInteraction::coefficients(const Eigen::Vector3d& r, double* out) const {

@@ -156,6 +156,12 @@ TEST_CASE("A table never extrapolates: positions outside the shell are refused, 
   CHECK(message_of<InvalidInput>([&] { ti.evaluate(Eigen::Vector3d(0, 20, 0), 2e9, -1e4, r); }).find("phi_S") == 0);
   ti.evaluate(Eigen::Vector3d(0, 13.0, 0), 1e4, -1e4, r);  // the radii themselves are inside
   ti.evaluate(Eigen::Vector3d(0, 0, -40.0), 1e4, -1e4, r);
+  // ... up to rounding (found by fuzz_table: a direction scaled to r_min came out 1 ulp short),
+  // but not a nanometre beyond.
+  ti.evaluate(Eigen::Vector3d(0, 13.0 * (1 - 1e-15), 0), 1e4, -1e4, r);
+  ti.evaluate(Eigen::Vector3d(40.0 * (1 + 1e-15), 0, 0), 1e4, -1e4, r);
+  CHECK_THROWS_AS(ti.evaluate(Eigen::Vector3d(0, 13.0 - 1e-9, 0), 1e4, -1e4, r), InvalidInput);
+  CHECK_THROWS_AS(ti.evaluate(Eigen::Vector3d(0, 0, 40.0 + 1e-9), 1e4, -1e4, r), InvalidInput);
 }
 
 TEST_CASE("Bad domains and resolutions are refused, naming the field", "[tabulated]") {

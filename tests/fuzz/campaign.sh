@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzz campaign: N executions of each target, one after another (-jobs=1 equivalent: one
 # process per target). Usage: tests/fuzz/campaign.sh N [target ...]
-#   targets: fuzz_msm fuzz_simulate (libFuzzer, clang, ASan + UBSan, build dir build/fuzz)
+#   targets: fuzz_msm fuzz_simulate fuzz_table (libFuzzer, clang, ASan + UBSan, build dir build/fuzz)
 #            fuzz_toml fuzz_result (atheris, Python layer, in .venv)
 # Starts from the committed seed corpus tests/fuzz/corpus/<target>/ and works on a copy in
 # $FUZZ_WORK (default build/fuzz-work) so the repository is not modified; with
@@ -14,7 +14,7 @@ cd "$(dirname "$0")/../.."
 N=${1:?usage: campaign.sh N [target ...]}
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(fuzz_msm fuzz_simulate fuzz_toml fuzz_result)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(fuzz_msm fuzz_simulate fuzz_table fuzz_toml fuzz_result)
 BUILD=${TOUCHLESS_FUZZ_DIR:-build/fuzz}
 WORK=${FUZZ_WORK:-build/fuzz-work}
 MAXT=${FUZZ_MAX_TIME_S:-0}
@@ -24,7 +24,7 @@ mkdir -p "$WORK/artifacts"
 # is installed by .ci/setup.sh (idempotent, quick when nothing is missing).
 bash .ci/setup.sh
 native=0
-for t in "${TARGETS[@]}"; do case $t in fuzz_msm|fuzz_simulate) native=1 ;; esac; done
+for t in "${TARGETS[@]}"; do case $t in fuzz_msm|fuzz_simulate|fuzz_table) native=1 ;; esac; done
 if [ $native = 1 ]; then
   CC=clang CXX=clang++ cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOUCHLESS_FUZZ=ON >/dev/null
   cmake --build "$BUILD" -j "${JOBS:-2}" >/dev/null
@@ -38,7 +38,7 @@ for t in "${TARGETS[@]}"; do
   corpus=$WORK/corpus/$t
   mkdir -p "$corpus" "$seeds"
   case $t in
-    fuzz_msm|fuzz_simulate) cmd=("$BUILD/tests/fuzz/$t") ;;
+    fuzz_msm|fuzz_simulate|fuzz_table) cmd=("$BUILD/tests/fuzz/$t") ;;
     fuzz_toml|fuzz_result) cmd=(.venv/bin/python "tests/fuzz/$t.py") ;;
     *) echo "campaign: unknown target $t" >&2; exit 2 ;;
   esac
