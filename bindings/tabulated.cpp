@@ -147,6 +147,10 @@ void bind_tabulated(py::module_& m) {
       py::arg("scenario"), py::arg("r_min_m") = 12.5, py::arg("r_max_m") = 40.0, py::arg("n_face") = 48,
       py::arg("n_radial") = 24, "The cache key of the scenario truth's table with this domain and resolution.");
   m.def(
+      "check_truth_table", [](const Scenario& s) { scenario_tabulated_truth(s); }, py::arg("scenario"),
+      "Reads Scenario.truth_table and checks its key against the scenario (ValueError naming the\n"
+      "file and the fault); simulate() does the same when the run starts.");
+  m.def(
       "table_contact_m",
       [](const Scenario& s) { return contact_distance_m(scenario_truth_target(s), scenario_truth_servicer(s)); },
       py::arg("scenario"), "[m] conservative contact distance of the scenario's truth (any direction)");

@@ -6,7 +6,6 @@
 
 #include "touchless/charging.hpp"
 #include "touchless/geometry.hpp"
-#include "touchless/tabulated.hpp"
 
 namespace touchless {
 
@@ -107,7 +106,6 @@ void validate(const Scenario& s) {
   require_positive("servicer_radius_m", s.servicer_radius_m);
   if (s.servicer_spheres < 1 || s.servicer_spheres > 400)
     fail("servicer_spheres", s.servicer_spheres, "must be in 1..400");
-  if (!s.truth_table.empty()) scenario_tabulated_truth(s);  // issue 20: the file and its key
   if (!(s.servicer_mass_kg >= 1e-3 && s.servicer_mass_kg <= 1e12))
     fail("servicer_mass_kg", s.servicer_mass_kg, "must be in [1e-3, 1e12] kg");
   require_positive("k_c", s.k_c);

@@ -250,10 +250,12 @@ TEST_CASE("fig8 with a tabulated truth follows the direct truth; a mismatched ta
   // Another offset mass moves the CM: the table does not describe that truth.
   Scenario other = st;
   other.offset_mass = OffsetMass::XEdge;
-  const std::string m = message_of<InvalidInput>([&] { validate(other); });
+  const std::string m = message_of<InvalidInput>([&] { simulate(other); });
   CHECK(m.find("truth_table = " + path + ": built for another") == 0);
   other = st;
   other.servicer_spheres = 8;
-  CHECK(message_of<InvalidInput>([&] { validate(other); }).find("built for another") != std::string::npos);
+  CHECK(message_of<InvalidInput>([&] { simulate(other); }).find("built for another") != std::string::npos);
+  // validate() does not read the file: a scenario (a saved result's) stays valid without it.
+  CHECK_NOTHROW(validate(other));
   std::filesystem::remove(path);
 }

@@ -83,6 +83,8 @@ struct Scenario {
   int servicer_spheres = 1;  //!< spheres of the truth's servicer: 1 (the paper) or n on its surface
   // --- Issue 20: tabulated truth (tabulated.hpp) ---
   //! Table file of the truth interaction (built from truth_model and the servicer); empty: direct.
+  //! Checked (file and key) when a run starts, not by validate(): a saved result stays loadable
+  //! without its table.
   std::string truth_table;
   // --- end of issue 20 fields ---
 

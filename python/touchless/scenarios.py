@@ -108,8 +108,16 @@ def scenario(name: str | Scenario | None = None, /, **overrides: Any) -> Scenari
     if not overrides:
         base = base.copy()
         base.validate()
-        return base
-    return Scenario.from_dict(_merged(base, overrides))
+        return _checked(base)
+    return _checked(Scenario.from_dict(_merged(base, overrides)))
+
+
+def _checked(s: Scenario) -> Scenario:
+    """s, its truth table (if any) read and checked against it (issue 20; validate() does not
+    read files, so that a saved result stays loadable without its table)."""
+    if s.truth_table:
+        _core.check_truth_table(s)
+    return s
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
@@ -140,7 +148,7 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     data.setdefault("name", path.stem)
     try:
         base = _core.preset(preset) if preset is not None else Scenario()
-        return Scenario.from_dict(_merged(base, data, path.parent))
+        return _checked(Scenario.from_dict(_merged(base, data, path.parent)))
     except ValueError as e:
         raise ValueError(f"{path}: {e}") from None
 

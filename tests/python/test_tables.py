@@ -165,3 +165,14 @@ def test_table_evaluation_is_quadratic_and_symmetric():
     assert np.allclose(a["F_S_B"], -a["F_T_B"])
     assert a["C_F"][0, 1] == a["C_F"][1, 0]
     assert a["q_S"] == pytest.approx(2e4 * (a["C_F"][0, 0] - a["C_F"][0, 1]))
+
+
+def test_saved_result_of_a_tabulated_run_loads_without_its_table(tmp_path):
+    r = touchless.run(touchless.scenario("fig8", truth_model=SPEC, hours=0.2), progress=False)
+    saved = r.save(tmp_path / "tab.h5")
+    Path(r.scenario.truth_table).unlink()
+    back = touchless.load(saved)
+    assert back.scenario.truth_table == r.scenario.truth_table
+    assert np.array_equal(back.T, r.T)
+    with pytest.raises(ValueError, match="truth_table = .*cannot open the table file"):
+        touchless.run(back.scenario, progress=False)  # the run itself needs the table
