@@ -66,4 +66,5 @@ PYBIND11_MODULE(_core, m) {
   bind_simulate(m);
   bind_charging(m);
   bind_tractor(m);
+  bind_tabulated(m);
 }
