@@ -99,7 +99,7 @@ def test_readme_commands_run(tmp_path):
     """The tour's commands as written, with the horizons of the sweep and the study cut so
     that the test takes seconds (--hours and --n are the only arguments changed)."""
     commands = _commands(README)
-    assert [c[0] for c in commands] == ["list", "run", "view", "sweep", "study"]
+    assert [c[0] for c in commands] == ["list", "run", "view", "sweep", "study", "mission"]
     shorten = {"--hours": "0.05", "--n": "1"}
     for args in commands:
         args = [shorten.get(a0, a) if a0 in shorten and args[0] in ("sweep", "study") else a
@@ -110,6 +110,7 @@ def test_readme_commands_run(tmp_path):
     assert (tmp_path / "out" / "fig8.h5").exists() and (tmp_path / "out" / "fig8.html").exists()
     assert (tmp_path / "sweep.parquet").exists()
     assert any((tmp_path / "out" / "tumbles").iterdir())
+    assert (tmp_path / "out" / "mission" / "mission_summary.json").exists()
 
 
 def test_guide_python_snippet_runs(tmp_path):
