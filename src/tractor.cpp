@@ -200,7 +200,38 @@ void validate_impl(const TugSettings& s, bool require_tug) {
     require_positive("emitter_current_max_A", s.emitter_current_max_A);
     touchless::charging::plasma_preset(s.plasma, "plasma");
   }
+  // Physical ranges: outside them the run's numbers overflow (found by reasoning about the fuzz
+  // target's raw values; each bound is orders of magnitude beyond any tug).
+  auto within = [&](const char* field, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      fail(field, v, "outside the range [" + detail::to_str(lo) + ", " + detail::to_str(hi) + "] this model covers");
+  };
+  within("servicer_mass_kg", s.servicer_mass_kg, 1e-3, 1e9);
+  within("target_mass_kg", s.target_mass_kg, 1e-3, 1e9);
+  within("servicer_radius_m", s.servicer_radius_m, 1e-3, 1e3);
+  within("target_radius_m", s.target_radius_m, 1e-3, 1e3);
+  within("phi_S_V", std::abs(s.phi_S_V), 0, 1e7);
+  within("phi_T_V", std::abs(s.phi_T_V), 0, 1e7);
+  within("k_c", s.k_c, 1e8, 1e11);
+  within("mu_m3_s2", s.mu_m3_s2, 1e10, 1e18);
+  within("a0_m", s.a0_m, 1e5, 1e10);
+  within("rho0_H_m", s.rho0_H_m.norm(), 0, 1e5);
+  within("L_r_m", s.L_r_m, 0, 1e5);
+  within("servicer_srp_area_m2", s.servicer_srp_area_m2, 0, 1e6);
+  within("target_srp_area_m2", s.target_srp_area_m2, 0, 1e6);
+  for (int i = 0; i < 3; ++i) {
+    within(("K_diag[" + std::to_string(i) + "]").c_str(), s.K_diag[i], 0, 1.0);
+    within(("P_diag[" + std::to_string(i) + "]").c_str(), s.P_diag[i], 0, 10.0);
+  }
+  within("omega0_B_deg_s", s.omega0_B_deg_s.norm(), 0, 1e3);
+  within("sigma0_BN", s.sigma0_BN.norm(), 0, 1e3);
+  within("beam_energy_eV", s.beam_energy_eV, 0, 1e7);
+  within("beam_current_max_A", s.beam_current_max_A, 0, 10);
+  within("emitter_current_max_A", s.emitter_current_max_A, 0, 10);
   require_positive("days", s.days);
+  within("days", s.days, 0, 1e5);
+  if (!(s.output_step_s > 0) || !(s.days * 86400.0 / s.output_step_s <= 1e7))
+    fail("output_step_s", s.output_step_s, "gives more than 1e7 samples over the horizon (days = " + detail::to_str(s.days) + ")");
   if (!(s.delta_a_target_m >= 0) || !std::isfinite(s.delta_a_target_m))
     fail("delta_a_target_m", s.delta_a_target_m, "must be finite and >= 0 (0: none)");
   require_positive("output_step_s", s.output_step_s);
