@@ -1,6 +1,7 @@
 """Writes docs/fields-reference.md from the engine's field lists.
 
-Every field of ``Scenario``, ``OrbitOptimizerSettings`` and ``RunStats`` is listed once, in C++
+Every field of ``Scenario``, ``OrbitOptimizerSettings``, ``RunStats``, ``TugSettings`` and
+``TugPhase`` is listed once, in C++
 (``visit_members`` next to each struct); the bindings expose those lists as
 ``Scenario.field_info``, ``OrbitOptimizerSettings.field_info`` and
 ``touchless._core.stats_field_info`` (name, kind, doc). This module turns them into one
@@ -100,6 +101,21 @@ def render() -> str:
         "The statistics of a run: `Result.stats`, the HDF5 group `stats`, sweep table columns.",
         "",
         *table(_core.stats_field_info, _core.stats_defaults),
+        "",
+        f"## TugSettings ({len(_core.TugSettings.field_info)} fields)",
+        "",
+        "An electrostatic-tractor run or the base of a mission (docs/tractor.md, in",
+        "`include/touchless/tractor.hpp`): `touchless.tractor.run(**fields)`, the `[tug]` table of",
+        "a tug or mission file.",
+        "",
+        *table(_core.TugSettings.field_info, _core.TugSettings().to_dict()),
+        "",
+        f"## TugPhase ({len(_core.TugPhase.field_info)} fields)",
+        "",
+        "One phase of a mission (docs/tractor.md §3.2): the `[[phase]]` tables of a mission file,",
+        "the dicts of `touchless.tractor.mission(base, phases)`.",
+        "",
+        *table(_core.TugPhase.field_info, _core.TugPhase().to_dict()),
         "",
     ]
     return "\n".join(out)

@@ -45,7 +45,9 @@ def test_every_field_has_a_row_with_its_default_and_doc():
     lists = [("Scenario", "", _core.Scenario.field_info, touchless.Scenario().to_dict()),
              ("OrbitOptimizerSettings", "optimizer.", _core.OrbitOptimizerSettings.field_info,
               touchless.OrbitOptimizerSettings().to_dict()),
-             ("RunStats", "", _core.stats_field_info, _core.stats_defaults)]  # fmt: skip
+             ("RunStats", "", _core.stats_field_info, _core.stats_defaults),
+             ("TugSettings", "", _core.TugSettings.field_info, _core.TugSettings().to_dict()),
+             ("TugPhase", "", _core.TugPhase.field_info, _core.TugPhase().to_dict())]  # fmt: skip
     n = 0
     for section, prefix, info, defaults in lists:
         for name, kind, doc in info:
@@ -57,9 +59,7 @@ def test_every_field_has_a_row_with_its_default_and_doc():
             if kind not in ("nested", "sphere model"):
                 assert default.strip("`") == docs_gen._value(defaults[name])
             n += 1
-    assert len(rows) == n == len(_core.Scenario.field_info) + len(_core.OrbitOptimizerSettings.field_info) + len(
-        _core.stats_field_info
-    )
+    assert len(rows) == n == sum(len(info) for _, _, info, _ in lists)
 
 
 def test_defaults_read_back():
