@@ -469,6 +469,7 @@ struct UserData {
   double T0 = 0;  // [J] initial rotational energy
   double contact_m = 0;  // [m] servicer radius + target bound
   std::chrono::steady_clock::time_point wall0 = std::chrono::steady_clock::now();
+  bool out_of_time = false;  // the wall budget ran out: every callback fails from then on
   std::exception_ptr error;
 };
 
@@ -476,11 +477,18 @@ int cb_rhs(double t, N_Vector y, N_Vector f, void* ud) {
   auto* u = static_cast<UserData*>(ud);
   ++u->rhs_evals;
   try {
+    // Once the budget ran out every call fails: CVODE may retry a step after one failed call
+    // (fuzz_tractor found a run that kept going on the other 255 of every 256).
     const double budget = u->model->s.max_wall_s;
-    if (budget > 0 && u->rhs_evals % 256 == 0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - u->wall0).count() > budget)
-      throw NumericalError("the wall-time budget max_wall_s = " + detail::to_str(budget) + " s ran out at t = " +
-                           detail::to_str(t) + " s");
+    if (u->out_of_time ||
+        (budget > 0 && u->rhs_evals % 256 == 0 &&
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - u->wall0).count() > budget)) {
+      if (!u->out_of_time)
+        u->error = std::make_exception_ptr(NumericalError("the wall-time budget max_wall_s = " + detail::to_str(budget) +
+                                                          " s ran out at t = " + detail::to_str(t) + " s"));
+      u->out_of_time = true;
+      return -1;
+    }
     Eigen::Map<const State> Y(N_VGetArrayPointer(y));
     State F;
     u->model->rhs(t, Y, F);
@@ -495,6 +503,7 @@ int cb_rhs(double t, N_Vector y, N_Vector f, void* ud) {
 
 int cb_root(double t, N_Vector y, double* g, void* ud) {
   auto* u = static_cast<UserData*>(ud);
+  if (u->out_of_time) return -1;
   Eigen::Map<const State> Y(N_VGetArrayPointer(y));
   const TugSettings& s = u->model->s;
   const double a = semimajor_axis(s.mu_m3_s2, Y.segment<3>(Idx::rT), Y.segment<3>(Idx::vT));

@@ -136,3 +136,20 @@ TEST_CASE("a run keeps its samples and reports a contact", "[tractor]") {
   CHECK(r.samples.rows() > 2);
   CHECK(r.min_separation_m == Approx(9.0).epsilon(1e-6));
 }
+
+TEST_CASE("the wall budget stops a run that grinds at the reference law's pole", "[tractor][fuzz]") {
+  // fuzz_tractor (corpus: wall-budget-at-the-pole): the target straight above the servicer is
+  // phi = 90 deg, where the reference law is singular and CVODE shrinks its steps without end.
+  // The budget used to fail one call in 256 and CVODE retried on the others.
+  TugSettings s = reference_scenario();
+  s.rho0_H_m = Vector3d(0, 0, 38.6);
+  s.days = 0.05;
+  s.max_wall_s = 0.1;
+  const TugResult r = run_tug(s);
+  CHECK(r.status == "failed");
+  CHECK(r.message.find("wall-time budget") != std::string::npos);
+  CHECK(r.samples.allFinite());
+  CHECK(r.wall_s < 5.0);  // a bound on the budget's overshoot, not a timing target
+  s.law = TugLaw::Engine;  // the engine law is regular there
+  CHECK(run_tug(s).status == "completed");
+}
