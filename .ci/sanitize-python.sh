@@ -39,7 +39,7 @@ cmake --build "$BUILD" -j "${JOBS:-2}" --target _core
 # The package: the sources of python/touchless plus the sanitized extension.
 PKG=$BUILD/pkg
 rm -rf "$PKG"; mkdir -p "$PKG/touchless"
-cp python/touchless/*.py python/touchless/*.pyi python/touchless/py.typed "$PKG/touchless/"
+cp python/touchless/*.py python/touchless/*.pyi python/touchless/*.html python/touchless/py.typed "$PKG/touchless/"  # the viewer page too
 cp -r python/touchless/*/ "$PKG/touchless/" 2>/dev/null || true  # subpackages, if any
 cp "$BUILD"/bindings/_core*.so "$PKG/touchless/"
 
