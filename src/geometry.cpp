@@ -131,6 +131,15 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
                               " m (truth_spheres = " + std::to_string(s.truth_spheres) +
                               ", about the CM) + servicer_radius_m " + to_str(g.servicer_radius_m) + " m = " +
                               to_str(g.contact_m) + " m";
+  // The initial relative state and the hold point, likewise (found by fuzz_simulate:
+  // v0_H_m_s = (1e50, 1.8e308, 0) m/s passed and the first Hill-frame transform gave a NaN
+  // separation): positions within 10% of the orbit radius, speeds within 10% of the orbital speed.
+  if (s.hold_N_m) within_range(s.hold_N_m->norm(), "hold_N_m", to_str(s.hold_N_m->norm()) + " m", "the hold point has |r|");
+  if (s.r0_H_m) within_range(s.r0_H_m->norm(), "r0_H_m", to_str(s.r0_H_m->norm()) + " m", "the initial position has |r|");
+  if (s.v0_H_m_s && !(s.v0_H_m_s->norm() <= 0.1 * s.mean_motion_rad_s * r_orbit_m))
+    throw InvalidInput("v0_H_m_s", to_str(s.v0_H_m_s->norm()) + " m/s",
+                       "beyond the linearised relative motion (at most 10% of the orbital speed " +
+                           to_str(s.mean_motion_rad_s * r_orbit_m) + " m/s)");
   if (s.hold_N_m && !(s.hold_N_m->norm() >= keep_out_distance_m(s)))
     throw InvalidInput("hold_N_m", to_str(s.hold_N_m->norm()) + " m",
                        "the hold point is inside the keep-out distance " + to_str(keep_out_distance_m(s)) + " m");

@@ -144,10 +144,13 @@ void validate_impl(const TugSettings& s, bool require_tug) {
   require_positive("a0_m", s.a0_m);
   if (!(s.e0 >= 0 && s.e0 < 1)) fail("e0", s.e0, "must be in [0, 1) (an elliptic orbit)");
   if (!(s.a0_m * (1 - s.e0) > kREarth_m)) fail("a0_m", s.a0_m, "the servicer's periapsis is inside the Earth");
+  require_finite("epoch_mjd", s.epoch_mjd);
+  // Angles beyond a turn carry no meaning and, far beyond it, no precision: sin(1e300 deg) is
+  // noise, and the reference law's angle wrapping turns such values into a NaN thrust.
   for (const auto& [n, v] : {std::pair<const char*, double>{"i0_deg", s.i0_deg}, {"raan0_deg", s.raan0_deg},
-                             {"argp0_deg", s.argp0_deg}, {"f0_deg", s.f0_deg}, {"epoch_mjd", s.epoch_mjd},
-                             {"theta_r_deg", s.theta_r_deg}, {"phi_r_deg", s.phi_r_deg}})
-    require_finite(n, v);
+                             {"argp0_deg", s.argp0_deg}, {"f0_deg", s.f0_deg}, {"theta_r_deg", s.theta_r_deg},
+                             {"phi_r_deg", s.phi_r_deg}})
+    if (!(std::abs(v) <= 360)) fail(n, v, "must be an angle in [-360, 360] deg");
   detail::require_finite_vec("rho0_H_m", s.rho0_H_m);
   const double contact = s.servicer_radius_m + target_bound_m(s);
   if (!(s.rho0_H_m.norm() > contact))
@@ -173,8 +176,8 @@ void validate_impl(const TugSettings& s, bool require_tug) {
   detail::require_finite_vec("sigma0_BN", s.sigma0_BN);
   if (!(s.detumble_depth >= 0 && s.detumble_depth <= 1)) fail("detumble_depth", s.detumble_depth, "must be in [0, 1]");
   if (!(s.detumble_layer > 0 && s.detumble_layer <= 1)) fail("detumble_layer", s.detumble_layer, "must be in (0, 1]");
-  if (!(s.detumble_ratio_target >= 0 && s.detumble_ratio_target < 1))
-    fail("detumble_ratio_target", s.detumble_ratio_target, "must be in [0, 1) (0: none)");
+  if (!(s.detumble_ratio_target == 0 || (s.detumble_ratio_target >= 1e-12 && s.detumble_ratio_target < 1)))
+    fail("detumble_ratio_target", s.detumble_ratio_target, "must be 0 (none) or in [1e-12, 1)");
   if (require_tug && s.potential_law == TugPotential::Switch)
     throw InvalidInput("potential_law", "switch", "the switch law flips the servicer's sign: not for tugging");
   if (s.target_model == TugTarget::Sphere) {
@@ -232,8 +235,10 @@ void validate_impl(const TugSettings& s, bool require_tug) {
   within("days", s.days, 0, 1e5);
   if (!(s.output_step_s > 0) || !(s.days * 86400.0 / s.output_step_s <= 1e7))
     fail("output_step_s", s.output_step_s, "gives more than 1e7 samples over the horizon (days = " + detail::to_str(s.days) + ")");
-  if (!(s.delta_a_target_m >= 0) || !std::isfinite(s.delta_a_target_m))
-    fail("delta_a_target_m", s.delta_a_target_m, "must be finite and >= 0 (0: none)");
+  // A target below the resolution of the root functions is refused: found by fuzz_tractor,
+  // delta_a_target_m = 4.9e-324 (subnormal) hung CVODE's root finder inside one CVode call.
+  if (!(s.delta_a_target_m == 0 || (s.delta_a_target_m >= 1e-3 && std::isfinite(s.delta_a_target_m))))
+    fail("delta_a_target_m", s.delta_a_target_m, "must be 0 (none) or finite and >= 1e-3 m");
   require_positive("output_step_s", s.output_step_s);
   if (!(s.rtol >= 1e-14 && s.rtol <= 1e-3)) fail("rtol", s.rtol, "must be in [1e-14, 1e-3]");
   if (!(s.max_step_s >= 0) || !std::isfinite(s.max_step_s)) fail("max_step_s", s.max_step_s, "must be finite and >= 0");
@@ -600,7 +605,8 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
   y0.segment<3>(Idx::omega) = s.omega0_B_deg_s * kDegR;
 
   model.lit = model.charged ? (model.shadow_function(0.0, y0.segment<3>(Idx::rT)) > 0 ? 1 : 0) : 1;
-  UserData ud{&model};
+  UserData ud;
+  ud.model = &model;
   const double a0 = semimajor_axis(s.mu_m3_s2, y0.segment<3>(Idx::rT), y0.segment<3>(Idx::vT));
   ud.a0_T = a0;
   ud.T0 = model.T_rot(y0);

@@ -6,6 +6,7 @@
 
 #include "touchless/msm.hpp"
 #include "touchless/simulator.hpp"
+#include "touchless/tractor.hpp"
 
 using namespace touchless;
 using Catch::Matchers::Contains;
@@ -169,4 +170,76 @@ TEST_CASE("fuzz_simulate: a chattering charging propagation ends within the run'
   // The same beam landing on the target (alpha = 0.9) settles in 128 steps.
   s.charging_alpha = 0.9;
   CHECK(simulate(s).completed);
+}
+
+TEST_CASE("fuzz_simulate: an initial relative velocity out of the double range is refused by validate", "[scenario][fuzz]") {
+  // Found by fuzz_simulate (corpus/fuzz_simulate/v0-beyond-double-range): fig10 with
+  // v0_H_m_s = (1.2e50, DBL_MAX, -0.04) m/s passed validate (finite), and the first Hill-frame
+  // transform made the separation NaN: the run failed at t = 0 with a NaN LROE sample in its
+  // partial result. The initial state and the hold point now have the reference orbit's bound.
+  Scenario s = preset("fig10");
+  s.hours = 0.01375;
+  s.output_dt_s = 35.79;
+  s.v0_H_m_s = Eigen::Vector3d(1.191254216928233e+50, DBL_MAX, -0.042928226589804046);
+  CHECK_THROWS_WITH(validate(s), Contains("v0_H_m_s") && Contains("orbital speed"));
+  CHECK_THROWS_AS(simulate(s), InvalidInput);
+  // GEO: 10% of 3,075 m/s. 300 m/s passes, 310 m/s does not.
+  s.v0_H_m_s = Eigen::Vector3d(0, 300, 0);
+  CHECK_NOTHROW(validate(s));
+  s.v0_H_m_s = Eigen::Vector3d(0, 310, 0);
+  CHECK_THROWS_WITH(validate(s), Contains("v0_H_m_s"));
+  s.v0_H_m_s.reset();
+  s.r0_H_m = Eigen::Vector3d(0, -5e6, 0);
+  CHECK_THROWS_WITH(validate(s), Contains("r0_H_m") && Contains("linearised relative motion"));
+  s.r0_H_m.reset();
+  s.hold_N_m = Eigen::Vector3d(0, DBL_MAX, 0);
+  CHECK_THROWS_WITH(validate(s), Contains("hold_N_m") && Contains("linearised relative motion"));
+}
+
+TEST_CASE("fuzz_tractor: an angle far beyond a turn is refused by validate, not a NaN thrust", "[tractor][fuzz]") {
+  // Found by fuzz_tractor (corpus/fuzz_tractor/theta-beyond-double-range): the reference
+  // scenario with theta_r_deg = DBL_MAX passed validate (finite); the reference law's thrust was
+  // NaN at t = 0 and the failed run's first sample held it.
+  tractor::TugSettings s = tractor::reference_scenario();
+  s.law = tractor::TugLaw::Reference;
+  s.theta_r_deg = DBL_MAX;
+  s.phi_r_deg = -45.04;
+  s.days = 0.01;
+  CHECK_THROWS_WITH(tractor::validate(s), Contains("theta_r_deg") && Contains("[-360, 360]"));
+  CHECK_THROWS_AS(tractor::run_tug(s), InvalidInput);
+  s.theta_r_deg = 360;
+  const tractor::TugResult r = tractor::run_tug(s);
+  CHECK(r.samples.allFinite());
+  CHECK(r.status == "completed");
+  for (double* angle : {&s.i0_deg, &s.raan0_deg, &s.argp0_deg, &s.f0_deg, &s.phi_r_deg}) {
+    const double keep = *angle;
+    *angle = -361;
+    CHECK_THROWS_AS(tractor::validate(s), InvalidInput);
+    *angle = keep;
+  }
+}
+
+TEST_CASE("fuzz_tractor: a subnormal semimajor-axis target is refused, not a hang in the root finder", "[tractor][fuzz]") {
+  // Found by fuzz_tractor (corpus/fuzz_tractor/subnormal-delta-a-hang): the defaults with
+  // delta_a_target_m = 4.9e-324 never returned from one CVode call (CVODE's root finder, on a
+  // root function of -4.9e-324 until a rose by one ulp); 1e-300 ended at once. Targets now
+  // start at 1 mm, and T/T0 targets at 1e-12.
+  tractor::TugSettings s;
+  s.target_radius_m = 1.6182335972915844;
+  s.rho0_H_m << 6.9411764705026258, -1.0136764360482793e-262, -51.512867647058826;
+  s.days = 0.0404;
+  s.output_step_s = 600;
+  s.rtol = 1e-11;
+  s.max_wall_s = 0.1;
+  s.delta_a_target_m = 4.9406564584124654e-324;
+  CHECK_THROWS_WITH(tractor::validate(s), Contains("delta_a_target_m") && Contains("1e-3 m"));
+  s.delta_a_target_m = 1e-3;
+  const tractor::TugResult r = tractor::run_tug(s);
+  CHECK(r.status == "target-reached");
+  CHECK(r.delta_a_m == Approx(1e-3).epsilon(1e-3));
+  s.delta_a_target_m = 0;
+  s.omega0_B_deg_s << 0, 0, 1;
+  s.target_model = tractor::TugTarget::BoxAndPanel;
+  s.detumble_ratio_target = 1e-13;
+  CHECK_THROWS_WITH(tractor::validate(s), Contains("detumble_ratio_target") && Contains("1e-12"));
 }

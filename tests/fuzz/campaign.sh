@@ -8,7 +8,8 @@
 # FUZZ_UPDATE_CORPUS=1 the merged corpus is written back. A crash, a property violation,
 # a leak or a timeout fails the script and leaves the input in $FUZZ_WORK/artifacts/.
 # Per target: FUZZ_MAX_TIME_S caps the wall time (default: none). Prints libFuzzer's final
-# cov/ft counters and exec/s for each target.
+# cov/ft counters and exec/s for each target. FUZZ_SEED fixes libFuzzer's random seed (default:
+# a new one per run), so that a short campaign tries the same mutations on every machine.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 N=${1:?usage: campaign.sh N [target ...]}
@@ -46,7 +47,9 @@ for t in "${TARGETS[@]}"; do
   echo "campaign: $t, $N executions"
   start=$(date +%s)
   # Timeout 30 s per input: simulate's wall budget is 0.1 s (+ the 4.5 s the harness allows).
-  if ! "${cmd[@]}" "$corpus" "$seeds" -runs="$N" -max_total_time="$MAXT" -timeout=30 -rss_limit_mb=4096 \
+  seed=()
+  [ -z "${FUZZ_SEED:-}" ] || seed=(-seed="$FUZZ_SEED")
+  if ! "${cmd[@]}" "$corpus" "$seeds" "${seed[@]}" -runs="$N" -max_total_time="$MAXT" -timeout=30 -rss_limit_mb=4096 \
       -print_final_stats=1 -artifact_prefix="$WORK/artifacts/$t-" >"$log" 2>&1; then
     echo "campaign: $t FAILED, see $log and $WORK/artifacts/" >&2
     grep -E "ERROR|PROPERTY|Traceback|Error|exception" "$log" | head -20 >&2 || true

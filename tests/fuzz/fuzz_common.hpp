@@ -4,10 +4,16 @@
 // so the fuzzer reaches both the validation and the numerics behind it.
 #include <fuzzer/FuzzedDataProvider.h>
 
+#include <Eigen/Core>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <optional>
+#include <string>
+#include <type_traits>
+
+#include "touchless/fields.hpp"
 
 namespace touchless::fuzz {
 
@@ -38,6 +44,24 @@ inline double value(FuzzedDataProvider& p, double lo, double hi) {
   }
   if (mode % 8 == 1) return special(mode / 8);
   return p.ConsumeFloatingPointInRange(lo, hi);
+}
+
+//! The scalar, string, enum and 3-vector fields of s on stderr, one per line: the decoded
+//! input of a finding, to reproduce it outside the fuzzer (TOUCHLESS_FUZZ_DUMP=1).
+template <class S>
+void dump(const S& s) {
+  visit_members(FieldTag<S>{}, [&](const char* name, auto member, const char*) {
+    using T = std::decay_t<decltype(s.*member)>;
+    const T& x = s.*member;
+    if constexpr (std::is_same_v<T, bool>) std::fprintf(stderr, "%s = %s\n", name, x ? "true" : "false");
+    else if constexpr (std::is_arithmetic_v<T>) std::fprintf(stderr, "%s = %.17g\n", name, double(x));
+    else if constexpr (std::is_same_v<T, std::string>) std::fprintf(stderr, "%s = '%s'\n", name, x.c_str());
+    else if constexpr (std::is_same_v<T, Eigen::Vector3d>)
+      std::fprintf(stderr, "%s = [%.17g, %.17g, %.17g]\n", name, x[0], x[1], x[2]);
+    else if constexpr (std::is_same_v<T, std::optional<Eigen::Vector3d>>) {
+      if (x) std::fprintf(stderr, "%s = [%.17g, %.17g, %.17g]\n", name, (*x)[0], (*x)[1], (*x)[2]);
+    } else if constexpr (std::is_enum_v<T>) std::fprintf(stderr, "%s = enum %d\n", name, int(x));
+  });
 }
 
 //! A property the target promises was broken: report and crash (libFuzzer keeps the input).

@@ -4,6 +4,7 @@
 // InvalidInput / SimulationError (whose partial result is finite too): never a crash, a
 // hang past the wall budget, a NaN or another exception type.
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <ctime>
 #include <functional>
@@ -15,6 +16,7 @@
 #include "touchless/simulator.hpp"
 
 using namespace touchless;
+using touchless::fuzz::dump;
 using touchless::fuzz::value;
 using touchless::fuzz::violated;
 
@@ -198,6 +200,7 @@ const std::vector<Set>& law_setters() {
   return table;
 }
 
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -227,6 +230,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (int c = 0; c < law_changes && p.remaining_bytes() > 0; ++c)
     laws[p.ConsumeIntegral<unsigned char>() % laws.size()](s, p);
   s.max_wall_s = kWallBudget_s;
+  if (std::getenv("TOUCHLESS_FUZZ_DUMP")) dump(s);  // the decoded scenario, to reproduce a finding
 
   try {
     validate(s);

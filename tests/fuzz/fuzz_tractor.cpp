@@ -4,6 +4,7 @@
 // with finite samples (a failed run included) or an InvalidInput: never a crash, a NaN sample, a
 // hang or another exception type.
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 
 using namespace touchless;
 using namespace touchless::tractor;
+using touchless::fuzz::dump;
 using touchless::fuzz::value;
 using touchless::fuzz::violated;
 
@@ -53,7 +55,10 @@ void set_field(TugSettings& s, FuzzedDataProvider& p) {
 void check(const TugResult& r) {
   if (r.samples.rows() < 1) violated("a result has samples");
   if (!r.samples.allFinite()) {
-    std::fprintf(stderr, "non-finite samples, status %s: %s\n", r.status.c_str(), r.message.c_str());
+    std::fprintf(stderr, "non-finite samples, status %s: %s\nnon-finite columns:", r.status.c_str(), r.message.c_str());
+    for (size_t c = 0; c < tug_columns().size(); ++c)
+      if (!r.samples.col(Eigen::Index(c)).allFinite()) std::fprintf(stderr, " %s", tug_columns()[c].c_str());
+    std::fprintf(stderr, "\n");
     violated("samples finite");
   }
   if (r.status == "failed" && r.message.empty()) violated("a failed run names its cause");
@@ -71,6 +76,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int n = p.ConsumeIntegralInRange<int>(0, 12);
   for (int i = 0; i < n; ++i) set_field(s, p);
   s.days = std::min(s.days, 0.05);  // keep every execution short
+  if (std::getenv("TOUCHLESS_FUZZ_DUMP")) dump(s);  // the decoded settings, to reproduce a finding
   try {
     if (p.ConsumeBool()) {
       check(run_tug(s));

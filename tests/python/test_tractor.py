@@ -246,7 +246,8 @@ def test_reorbit_300_km_ends_at_the_target() -> None:
     [({"phi_T_V": 25e3}, "phi_T_V"), ({"L_r_m": 9.0}, "L_r_m"), ({"K_diag": [4e-7, 0.0, 4e-7]}, r"K_diag\[1\]"),
      ({"P_diag": [-1.0, 1e-3, 1e-3]}, r"P_diag\[0\]"), ({"e0": 1.0}, "e0"), ({"servicer_mass_kg": 0.0}, "servicer_mass_kg"),
      ({"rho0_H_m": [0.0, -5.0, 0.0]}, "rho0_H_m"), ({"isp_s": 0.0}, "isp_s"), ({"force_limit_N": -1.0}, "force_limit_N"),
-     ({"keep_out_m": 5.0}, "keep_out_m"), ({"unknown": 1}, "unknown")],
+     ({"keep_out_m": 5.0}, "keep_out_m"), ({"unknown": 1}, "unknown"), ({"theta_r_deg": 1.8e308}, "theta_r_deg"),
+     ({"f0_deg": 400.0}, "f0_deg"), ({"i0_deg": -361.0}, "i0_deg")],
 )
 def test_bad_settings_name_the_field(kw: dict, field: str) -> None:
     with pytest.raises(ValueError, match=f"^{field}"):
