@@ -13,6 +13,9 @@ option(TOUCHLESS_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(TOUCHLESS_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(TOUCHLESS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TOUCHLESS_FUZZ "Build the libFuzzer targets (clang; ASan + UBSan) instead of tests and benchmarks" OFF)
+# The extension next to the tests in one tree (the sanitized CI builds: .ci/sanitize.sh builds the
+# library once for ctest and for the Python suite of .ci/sanitize-python.sh).
+option(TOUCHLESS_BUILD_PYTHON "Build the Python extension touchless._core with the tests" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6 REQUIRED)
@@ -29,7 +32,9 @@ if(TOUCHLESS_FUZZ)
 endif()
 
 if(TOUCHLESS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # -O1 -g1 (line tables) after the build type's flags: the sanitizers' advice, and the
+  # sanitized build's cost. src/simulator.cpp took 387 s at -O2 -g and 134 s at -O1 -g1.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -72,5 +77,8 @@ else()
   if(TOUCHLESS_BUILD_BENCHMARKS)
     enable_testing()
     add_subdirectory(benchmarks)
+  endif()
+  if(TOUCHLESS_BUILD_PYTHON)
+    add_subdirectory(bindings)
   endif()
 endif()

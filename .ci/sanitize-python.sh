@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The Python suite against an ASan + UBSan build of the extension touchless._core (g++).
-# The sanitized _core is built by CMake directly (as scikit-build-core would, SKBUILD=ON,
-# TOUCHLESS_SANITIZE=ON) into $BUILD, next to a copy of python/touchless; a venv without the
+# The sanitized _core is built by CMake directly in the tree of .ci/sanitize.sh (TOUCHLESS_SANITIZE,
+# TOUCHLESS_BUILD_PYTHON: nothing to build when that ran first), next to a copy of
+# python/touchless in $BUILD/pkg; a venv without the
 # editable touchless, which sees .venv's other packages, runs pytest with that copy first on
 # PYTHONPATH. The ASan runtime is preloaded (the interpreter itself is not instrumented),
 # CPython allocates with malloc (PYTHONMALLOC=malloc) so LeakSanitizer sees every block.
@@ -30,9 +31,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup.sh
-BUILD=${TOUCHLESS_ASAN_PY_DIR:-build/asan-python}
+BUILD=${TOUCHLESS_ASAN_DIR:-build/asan}
 .venv/bin/python -c "import pybind11" 2>/dev/null || .venv/bin/python -m pip install -q --disable-pip-version-check "pybind11>=3"
-cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKBUILD=ON -DTOUCHLESS_SANITIZE=ON \
+cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOUCHLESS_SANITIZE=ON -DTOUCHLESS_BUILD_PYTHON=ON \
   -DPython_EXECUTABLE="$PWD/.venv/bin/python" -Dpybind11_DIR="$(.venv/bin/python -m pybind11 --cmakedir)" >/dev/null
 cmake --build "$BUILD" -j "${JOBS:-2}" --target _core
 

@@ -1,4 +1,4 @@
-# Python extension touchless._core (scikit-build-core; only built when SKBUILD is set).
+# Python extension touchless._core (scikit-build-core, SKBUILD; or TOUCHLESS_BUILD_PYTHON beside the tests).
 find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
