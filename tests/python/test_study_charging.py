@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from touchless import charging as ch
@@ -93,3 +95,24 @@ def test_frozen_geometry_is_justified_along_fig8():
     p = ch.propagate(env, s, t, ch.Beam(energy_eV=45e3, alpha=0.9), 2e4 + jump, -2e4 - jump, [0.02], tracking=k,
                      capacitance_F=Cs[-1])
     assert abs(p["phi_S_V"][-1] - 2e4) < 1e-3 * jump and abs(p["phi_T_V"][-1] + 2e4) < 1e-3 * jump
+
+
+def test_study_runs_on_a_tabulated_truth(tmp_path, monkeypatch):
+    # The charging loop takes the table's capacitance: Table 3's own model tabulated (a coarse
+    # grid) gives the direct Table 3 study's detumble to the table's error, and its summary
+    # names the truth.
+    monkeypatch.setenv("TOUCHLESS_CACHE_DIR", str(tmp_path / "cache"))
+    kw = dict(hours=0.25, beam_currents_uA=(1000.0,), plasmas=("quiet",), lights=("sunlit",), sensing_levels=(),
+              progress=False, workers=1)
+    direct = charging(tmp_path / "direct", **kw)
+    tab = charging(tmp_path / "tab", truth_model="tabulated:table3-3;n_face=16;n_radial=8;r_min_m=13", **kw)
+    assert direct["truth_model"] == "Table 3" and tab["truth_model"].startswith("tabulated:table3-3")
+    assert tab["servicer_spheres"] == 1
+    runs = {w: pd.read_parquet(tmp_path / w / "charging_runs.parquet") for w in ("direct", "tab")}
+    assert all(json.loads(j)["truth_table"] for j in runs["tab"]["scenario_json"])
+    d, t = (runs[w]["T_final_ratio"].to_numpy() for w in ("direct", "tab"))
+    assert np.all(t != d)  # another truth, really run
+    np.testing.assert_allclose(t, d, rtol=1e-5)  # 1e-7 here: the table's error at 17.5 m
+    assert tab["rows"][0]["engine_beam_energy_MJ"] == pytest.approx(direct["rows"][0]["engine_beam_energy_MJ"], rel=1e-3)
+    with pytest.raises(ValueError, match="^truth_model"):
+        charging(tmp_path / "bad", truth_model="tabulated:no-such-model", **kw)

@@ -183,3 +183,27 @@ def test_a_minor_axis_spin_drains_held_at_the_reach_maximum_and_not_on_the_paper
     assert drop_paper < 0.05
     assert drop_held > 5 * drop_paper
     assert held.min_separation_m >= s.keep_out_distance_m()
+
+
+@pytest.mark.parametrize("name", ["realistic", "field-accurate"])
+def test_the_study_configurations_are_valid_settings(name, tmp_path, monkeypatch):
+    # The field-accurate truth's table takes minutes to build: here its model is swapped for
+    # Table 3's on a coarse grid, so that every other field is checked as the study sets it.
+    from touchless.studies.tumbles import CONFIGURATIONS
+
+    monkeypatch.setenv("TOUCHLESS_CACHE_DIR", str(tmp_path))
+    fields = dict(CONFIGURATIONS[name])
+    if str(fields.get("truth_model", "")).startswith("tabulated:"):
+        assert fields["truth_model"] == "tabulated:box-and-panel-gsmsm-400" and fields["servicer_spheres"] == 32
+        fields["truth_model"] = "tabulated:table3-3;n_face=8;n_radial=6;r_min_m=13"
+    s = touchless.scenario("fig8", **fields)
+    assert s.charging and s.sensing_gm_std == 0.05
+
+
+def test_charging_options_belong_to_the_charging_study(tmp_path):
+    import subprocess
+    import sys
+
+    bad = subprocess.run([sys.executable, "-m", "touchless", "study", "tumbles", "--out", str(tmp_path), "--truth",
+                          "table3-3"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode != 0 and "charging study" in bad.stderr

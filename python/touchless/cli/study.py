@@ -30,9 +30,11 @@ studies (defaults take ~1 min each on 2 cores; full sizes in brackets):
             (BEM datasets cached in DIR/cache; ~40 min on 2 cores the first time)
   charging  quiet/disturbed x sunlit/eclipse x beam limits 100-1000 uA: achieved potentials, transition
             times, beam power, and fig8 with the achieved potentials   default --hours 24  [--hours 240]
+            (--truth tabulated:box-and-panel-gsmsm-400 --servicer-spheres 32: the field-accurate truth)
   tumbles   n random tumbles (rate direction and attitude uniform, --omega-deg-s 2, --seed 19) with each
             guidance (--guidances paper,axis-law,hold; also paper-hysteresis, vp, replan, hold-15,
-            hold-stall); success at T/T0 <= 1e-2 / 1e-3 with Wilson intervals, Delta-V, final spin axes
+            hold-stall); success at T/T0 <= 1e-2 / 1e-3 with Wilson intervals, Delta-V, final spin axes;
+            --configuration realistic | field-accurate: charging, sensing errors and a fitted or tabulated truth
                                                       default --n 20 --hours 240  [--n 200 --hours 240]
   tractor   300 km reorbits by the electrostatic tractor: tug distance 12.5-30 m x potentials 10-30 kV x
             target mass 1,000-3,000 kg (ideal potentials), and the reference point with J2, Sun, Moon
@@ -71,6 +73,14 @@ def _cmd_study(args: Any) -> int:
             kwargs["guidances"] = tuple(args.guidances.split(","))
         if args.seed is not None:
             kwargs["seed"] = args.seed
+    if args.truth is not None or args.servicer_spheres is not None:
+        if args.study != "charging":
+            err("--truth and --servicer-spheres are options of the charging study")
+            return EXIT_USAGE
+        if args.truth is not None:
+            kwargs["truth_model"] = args.truth
+        if args.servicer_spheres is not None:
+            kwargs["servicer_spheres"] = args.servicer_spheres
     if args.study == "fidelity":
         kwargs.pop("progress", None)
     if args.study == "scaling":
@@ -112,7 +122,11 @@ def register(sub: Any) -> None:
     p.add_argument("--omega-deg-s", metavar="W[,W_MAX]", help="tumbles: |omega0| [deg/s], or a range lo,hi (default 2)")
     p.add_argument("--guidances", metavar="G,G", help="tumbles: paper, paper-hysteresis, vp, axis-law, replan, hold, ...")
     p.add_argument("--seed", type=int, help="tumbles: seed of the tumble states (default 19)")
-    p.add_argument("--configuration", choices=["table3", "realistic"], help="tumbles: truth and sensing (default table3)")
+    p.add_argument("--configuration", choices=["table3", "realistic", "field-accurate"],
+                   help="tumbles: truth, charging and sensing (default table3)")
+    p.add_argument("--truth", metavar="MODEL", help="charging: the truth model of the detumble runs (default Table 3), "
+                   "e.g. tabulated:box-and-panel-gsmsm-400")
+    p.add_argument("--servicer-spheres", type=int, metavar="N", help="charging: the servicer's truth spheres (1 or 32)")
     p.add_argument("--scheduler", metavar="ADDR", help="dask scheduler address (default: threads of this process)")
     add_progress_flags(p)
     p.set_defaults(func=_cmd_study)

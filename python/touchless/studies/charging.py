@@ -133,6 +133,8 @@ def charging(
     lights: Sequence[str] = ("sunlit", "eclipse"),
     sensing_levels: Sequence[float] = (0.0, 0.05, 0.10),
     base: str = "fig8",
+    truth_model: str | None = None,
+    servicer_spheres: int | None = None,
     workers: int | None = None,
     client: Any = None,
     processes: bool = False,
@@ -140,8 +142,16 @@ def charging(
 ) -> dict[str, Any]:
     """The charging study. Default 24 h detumble runs; full size ``hours=240`` (T at 24/120/240 h).
     ``n`` (if given) keeps the first n beam current limits; ``sensing_levels``: relative reading
-    errors (0.05 = 5 %) of the sensing runs (empty: none)."""
+    errors (0.05 = 5 %) of the sensing runs (empty: none). ``truth_model`` and
+    ``servicer_spheres`` (if given) set the detumble runs' truth, for example
+    ``truth_model="tabulated:box-and-panel-gsmsm-400", servicer_spheres=32`` (the field-accurate
+    truth, tabulated; the charging loop then takes that truth's capacitance)."""
     import pandas as pd
+
+    from ..scenarios import scenario
+
+    truth = {k: v for k, v in (("truth_model", truth_model), ("servicer_spheres", servicer_spheres)) if v is not None}
+    base_s = scenario(base, **truth)  # a bad model or sphere count is refused here, naming the field
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -170,11 +180,11 @@ def charging(
 
     # The ideal-potential run, then the engine's coupling: one sweep per light (the light sets
     # two fields), over plasma x beam limit.
-    ideal = settings.sweep(base, grid={"charging": [False]}, out=det_table, metrics=metrics).iloc[0].to_dict()
+    ideal = settings.sweep(base_s, grid={"charging": [False]}, out=det_table, metrics=metrics).iloc[0].to_dict()
     engine = []
     for light in lights:
         d = settings.sweep(
-            base,
+            base_s,
             grid={**_charging_grid(light, plasmas), "charging_I_beam_max_A": currents_A},
             out=det_table,
             metrics=metrics,
@@ -201,7 +211,7 @@ def charging(
         for light in lights:
             for level in levels:
                 d = settings.sweep(
-                    base,
+                    base_s,
                     grid={**_charging_grid(light, plasmas), "charging_I_beam_max_A": [I_top],
                           "sensing_gm_std": [level], "sensing_white_std": [level]},
                     out=det_table,
@@ -243,6 +253,8 @@ def charging(
 
     summary = dict(
         hours=hours,
+        truth_model=truth_model or "Table 3",
+        servicer_spheres=int(base_s.servicer_spheres),
         ideal={k: _f(v) for k, v in ideal.items() if k.startswith("T_")},
         beam_current_enough_uA=enough,
         criterion=f"T/T0 at {mark:g} h within 10 % of the ideal-potential run",

@@ -73,6 +73,17 @@ CONFIGURATIONS: dict[str, dict[str, Any]] = {
         "charging_sunlit_area_S_m2": math.pi * 2.0**2,
         "sensing_gm_std": 0.05,
     },
+    # The same with the field-accurate truth at the cost of a few spheres: the 400-sphere
+    # graded surface model and the 32-sphere servicer, tabulated (docs/fields.md, "Tabulated
+    # interactions"; the table is built once, about 5 min on 2 cores, and cached).
+    "field-accurate": {
+        "truth_model": "tabulated:box-and-panel-gsmsm-400",
+        "servicer_spheres": 32,
+        "charging": True,
+        "charging_sunlit_area_T_m2": 24.0,
+        "charging_sunlit_area_S_m2": math.pi * 2.0**2,
+        "sensing_gm_std": 0.05,
+    },
 }
 
 
