@@ -128,6 +128,32 @@ TabulatedInteraction::TabulatedInteraction(std::shared_ptr<const TableData> tabl
   r_max2_ = g.r_max_m * g.r_max_m * (1 + 2e-12);
 }
 
+namespace {
+// The 64-node stencil sum, the cost of an evaluation. Plain loops over the 24 channels so that
+// the compiler vectorises them; on x86-64 a second, AVX2 version is chosen at load time (GCC
+// function multiversioning: the portable wheel keeps SSE2 and still uses AVX2 where there is
+// one). The arithmetic and its order are the same in both (no FMA contraction in ISO C++
+// mode), so the results are bit-identical across the two.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void accumulate_stencil(const double* base, long step_a, long step_b, const double* wa, const double* wb,
+                        const double* wr, double* acc) {
+  for (int c = 0; c < kTableStride; ++c) acc[c] = 0.0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      // The radial stencil first (one contiguous run of 4 nodes), then the angular weight.
+      const double* p = base + i * step_a + j * step_b;
+      const double w = wa[i] * wb[j];
+      for (int c = 0; c < kTableStride; ++c) {
+        const double col = wr[0] * p[c] + wr[1] * p[c + kTableStride] + wr[2] * p[c + 2 * kTableStride] +
+                           wr[3] * p[c + 3 * kTableStride];
+        acc[c] += w * col;
+      }
+    }
+}
+}  // namespace
+
 void TabulatedInteraction::coefficients(const Eigen::Vector3d& r, double* out) const {
   const TableData& t = *table_;
   const double r2 = r.squaredNorm();
@@ -153,20 +179,10 @@ void TabulatedInteraction::coefficients(const Eigen::Vector3d& r, double* out) c
   lagrange4(ta - ia + 1, wa);
   lagrange4(tb - ib + 1, wb);
   lagrange4(tr - ir, wr);
-  using Node = Eigen::Matrix<double, kTableStride, 1>;
-  Node acc = Node::Zero();
+  double acc[kTableStride];
   const double* v = t.values.data();
   const long step_b = long(g.nr()) * kTableStride, step_a = long(g.na()) * step_b;
-  const double* base = v + t.index(face, ia, ib, ir);
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) {
-      const double* p = base + i * step_a + j * step_b;
-      const double w = wa[i] * wb[j];
-      // The radial stencil first (one contiguous run of 4 nodes), then the angular weight.
-      Node col = wr[0] * Eigen::Map<const Node>(p);
-      for (int k = 1; k < 4; ++k) col += wr[k] * Eigen::Map<const Node>(p + k * kTableStride);
-      acc += w * col;
-    }
+  accumulate_stencil(v + t.index(face, ia, ib, ir), step_a, step_b, wa, wb, wr, acc);
   const double s2 = u * u;
   for (int k = 0; k < 18; ++k) out[k] = acc[k] * s2;
   out[TableChannel::C_SS] = acc[TableChannel::C_SS];
