@@ -96,14 +96,19 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
   // (mu / n^2)^(1/3): an offset or orbit far beyond it (found by fuzz_simulate: 1e117-1e308 m,
   // whose state or LROE output overflowed) is refused, with the largest |r| over the run.
   const double r_orbit_m = std::cbrt(kMuEarth_m3_s2 / (s.mean_motion_rad_s * s.mean_motion_rad_s));
-  const auto within_range = [&](double r_max_m, const std::string& field, const std::string& value,
+  const double v_orbit_m_s = s.mean_motion_rad_s * r_orbit_m;
+  // x within 10% of the orbit's scale: its radius for positions, its speed for velocities.
+  const auto within_scale = [&](double x, bool speed, const std::string& field, const std::string& value,
                                 const std::string& what_max) {
-    if (!(r_max_m <= 0.1 * r_orbit_m))
+    const double scale = speed ? v_orbit_m_s : r_orbit_m;
+    const char* unit = speed ? " m/s" : " m";
+    if (!(x <= 0.1 * scale))
       throw InvalidInput(field, value,
-                         what_max + " = " + to_str(r_max_m) +
-                             " m, beyond the linearised relative motion (at most 10% of the orbit radius " +
-                             to_str(r_orbit_m) + " m)");
+                         what_max + " = " + to_str(x) + unit + ", beyond the linearised relative motion (at most 10% of the " +
+                             (speed ? "orbital speed " : "orbit radius ") + to_str(scale) + unit + ")");
   };
+  const auto within_range = [&](double r_max_m, const std::string& field, const std::string& value,
+                                const std::string& what_max) { within_scale(r_max_m, false, field, value, what_max); };
   if (s.relative_motion == RelativeMotion::FixedInertial) {
     g.field = "fixed_offset_N_m";
     g.min_separation_m = s.fixed_offset_N_m.norm();
@@ -136,10 +141,8 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
   // separation): positions within 10% of the orbit radius, speeds within 10% of the orbital speed.
   if (s.hold_N_m) within_range(s.hold_N_m->norm(), "hold_N_m", to_str(s.hold_N_m->norm()) + " m", "the hold point has |r|");
   if (s.r0_H_m) within_range(s.r0_H_m->norm(), "r0_H_m", to_str(s.r0_H_m->norm()) + " m", "the initial position has |r|");
-  if (s.v0_H_m_s && !(s.v0_H_m_s->norm() <= 0.1 * s.mean_motion_rad_s * r_orbit_m))
-    throw InvalidInput("v0_H_m_s", to_str(s.v0_H_m_s->norm()) + " m/s",
-                       "beyond the linearised relative motion (at most 10% of the orbital speed " +
-                           to_str(s.mean_motion_rad_s * r_orbit_m) + " m/s)");
+  if (s.v0_H_m_s)
+    within_scale(s.v0_H_m_s->norm(), true, "v0_H_m_s", to_str(s.v0_H_m_s->norm()) + " m/s", "the initial velocity has |v|");
   if (s.hold_N_m && !(s.hold_N_m->norm() >= keep_out_distance_m(s)))
     throw InvalidInput("hold_N_m", to_str(s.hold_N_m->norm()) + " m",
                        "the hold point is inside the keep-out distance " + to_str(keep_out_distance_m(s)) + " m");

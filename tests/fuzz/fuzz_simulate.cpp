@@ -4,8 +4,8 @@
 // InvalidInput / SimulationError (whose partial result is finite too): never a crash, a
 // hang past the wall budget, a NaN or another exception type.
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <functional>
 #include <initializer_list>
@@ -199,7 +199,6 @@ const std::vector<Set>& law_setters() {
   };
   return table;
 }
-
 
 }  // namespace
 
