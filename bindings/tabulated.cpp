@@ -49,6 +49,22 @@ RowsX21 sample(const CoefficientFn& f, const RowsX3& p) {
   return out;
 }
 
+TableAccuracy accuracy_from(const py::dict& d) {
+  TableAccuracy a;
+  for (auto item : d) {
+    const std::string k = py::str(item.first);
+    if (k == "n_points") a.n_points = item.second.cast<long>();
+    else if (k == "phi_S_V") a.phi_S_V = item.second.cast<double>();
+    else if (k == "phi_T_V") a.phi_T_V = item.second.cast<double>();
+    else if (k == "F_rel_max") a.F_rel_max = item.second.cast<double>();
+    else if (k == "L_rel_max") a.L_rel_max = item.second.cast<double>();
+    else if (k == "L_ST_rel_max") a.L_ST_rel_max = item.second.cast<double>();
+    else if (k == "C_rel_max") a.C_rel_max = item.second.cast<double>();
+    else throw InvalidInput("accuracy", k, "unknown key; known: n_points, phi_S_V, phi_T_V, F_rel_max, L_rel_max, L_ST_rel_max, C_rel_max");
+  }
+  return a;
+}
+
 }  // namespace
 
 void bind_tabulated(py::module_& m) {
@@ -74,6 +90,16 @@ void bind_tabulated(py::module_& m) {
                              "[m] conservative contact distance of the model (r_min_m exceeds it)")
       .def_property_readonly("k_c", [](const TabulatedInteraction& t) { return t.table().k_c; })
       .def_property_readonly("description", [](const TabulatedInteraction& t) { return t.table().description; })
+      .def_property_readonly("source", [](const TabulatedInteraction& t) { return t.table().source; },
+                             "how the values were obtained: 'msm', or e.g. 'bem-corrected;...' (docs/fields.md)")
+      .def(
+          "with_accuracy",
+          [](const TabulatedInteraction& t, const py::dict& accuracy) {
+            auto d = std::make_shared<TableData>(t.table());
+            d->accuracy = accuracy_from(accuracy);
+            return TabulatedInteraction(std::shared_ptr<const TableData>(d));
+          },
+          py::arg("accuracy"), "a copy with another held-out error record (keys of `accuracy`)")
       .def_property_readonly("path", [](const TabulatedInteraction& t) { return t.table().path; })
       .def_property_readonly("accuracy", [](const TabulatedInteraction& t) { return accuracy_dict(t.table().accuracy); },
                              "held-out error against the model it replaces, recorded at build time")
@@ -128,6 +154,49 @@ void bind_tabulated(py::module_& m) {
       "Builds the table of the scenario's truth (truth model from the true CM, servicer model\n"
       "of servicer_spheres, k_c) on `threads` threads (0: all); progress(done, total) is called\n"
       "about every 0.1 s. The held-out error on `heldout` random points is recorded.");
+  m.def(
+      "table_node_positions",
+      [](double r_min_m, double r_max_m, int n_face, int n_radial) {
+        const Eigen::Matrix3Xd P = table_node_positions(make_grid(r_min_m, r_max_m, n_face, n_radial));
+        return RowsX3(P.transpose());
+      },
+      py::arg("r_min_m"), py::arg("r_max_m"), py::arg("n_face"), py::arg("n_radial"),
+      "(nodes, 3) [m] node positions of a grid (from the target CM, in B), in the order of the\n"
+      "values table_from_values and compose_table take");
+  m.def(
+      "compose_table",
+      [](const Scenario& s, const TabulatedInteraction& base, const RowsX21& correction, int n_face, int n_radial,
+         const std::string& source, const std::string& description, double contact_m) {
+        if (source.empty() || source == "msm")
+          throw InvalidInput("source", source, "a composed table names its own source (not 'msm')");
+        const TableGrid& g = base.table().grid;
+        validate_grid(g, contact_m, "table");
+        const TableGrid gc = make_grid(g.r_min_m, g.r_max_m, n_face, n_radial);
+        const TableData corr = table_from_values(gc, correction.data(), correction.rows());
+        auto t = std::make_shared<TableData>(corrected_table(base.table(), corr));
+        t->source = source;
+        t->description = description;
+        t->contact_m = contact_m;
+        t->servicer_radius_m = s.servicer_radius_m;
+        t->k_c = s.k_c;
+        t->accuracy = TableAccuracy{};
+        t->key = source_table_key(s, g, source);
+        return TabulatedInteraction(std::shared_ptr<const TableData>(t));
+      },
+      py::arg("scenario"), py::arg("base"), py::arg("correction"), py::arg("n_face"), py::arg("n_radial"),
+      py::arg("source"), py::arg("description"), py::arg("contact_m"),
+      "base + the correction (nodes x 21 physical coefficients on the coarser grid n_face x\n"
+      "n_radial of base's domain, interpolated at base's nodes): a table of `source`, keyed by\n"
+      "source_table_key(scenario, ...), its accuracy record empty (Table.with_accuracy).");
+  m.def(
+      "source_table_key",
+      [](const Scenario& s, const std::string& source, double r_min_m, double r_max_m, int n_face, int n_radial) {
+        return hex_key(source_table_key(s, make_grid(r_min_m, r_max_m, n_face, n_radial), source));
+      },
+      py::arg("scenario"), py::arg("source"), py::arg("r_min_m") = 12.5, py::arg("r_max_m") = 40.0,
+      py::arg("n_face") = 48, py::arg("n_radial") = 24,
+      "The key of a table of another source than the MSM truth (target, true CM, servicer radius,\n"
+      "k_c, grid and the source string).");
   m.def(
       "load_table", [](const std::string& path) { return TabulatedInteraction(load_table_shared(path)); },
       py::arg("path"),

@@ -472,7 +472,7 @@ std::uint64_t table_key(const SphereSet<Eigen::Dynamic>& target, const SphereSet
                         double k_c, const TableGrid& grid, const std::string& source) {
   Fnv f;
   f.str("touchless-table");
-  f.pod(kTableFormatVersion);
+  f.pod(kTableKeySchema);
   f.str(source);
   for (const SphereSet<Eigen::Dynamic>* set : {&target, &servicer}) {
     f.pod(std::int64_t(set->size()));
@@ -489,11 +489,65 @@ std::uint64_t table_key(const SphereSet<Eigen::Dynamic>& target, const SphereSet
   return f.h;
 }
 
+Eigen::Matrix3Xd table_node_positions(const TableGrid& grid) {
+  validate_grid(grid, -1.0);
+  TableData t;
+  t.grid = grid;
+  Eigen::Matrix3Xd P(3, grid.nodes());
+  long k = 0;
+  for (int face = 0; face < 6; ++face)
+    for (int ia = 0; ia < grid.na(); ++ia)
+      for (int ib = 0; ib < grid.na(); ++ib)
+        for (int ir = 0; ir < grid.nr(); ++ir) P.col(k++) = t.node_position(face, ia, ib, ir);
+  return P;
+}
+
+TableData table_from_values(const TableGrid& grid, const double* values21, long n_rows) {
+  validate_grid(grid, -1.0);
+  if (n_rows != grid.nodes())
+    detail::fail("values.rows", double(n_rows), "must be the grid's node count " + std::to_string(grid.nodes()));
+  TableData t;
+  t.grid = grid;
+  t.values.assign(std::size_t(n_rows) * kTableStride, 0.0);
+  const Eigen::Matrix3Xd P = table_node_positions(grid);
+  for (long k = 0; k < n_rows; ++k) {
+    double* v = t.values.data() + k * kTableStride;
+    std::copy(values21 + k * kTableChannels, values21 + (k + 1) * kTableChannels, v);
+    scale_out(grid.r_min_m / P.col(k).norm(), v);
+    for (int c = 0; c < kTableChannels; ++c)
+      if (!std::isfinite(v[c]))
+        throw NumericalError("table values: non-finite coefficient " + std::to_string(c) + " at node " +
+                             std::to_string(k) + ", r = [" + detail::to_str(P.col(k).transpose()) + "] m");
+  }
+  return t;
+}
+
+TableData corrected_table(const TableData& base, const TableData& correction) {
+  const TableGrid &g = base.grid, &gc = correction.grid;
+  if (g.r_min_m != gc.r_min_m || g.r_max_m != gc.r_max_m)
+    detail::fail("correction.r_min_m", gc.r_min_m,
+                 "the correction's domain [" + detail::to_str(gc.r_min_m) + ", " + detail::to_str(gc.r_max_m) +
+                     "] m must be the base's [" + detail::to_str(g.r_min_m) + ", " + detail::to_str(g.r_max_m) + "] m");
+  const TabulatedInteraction corr(std::make_shared<const TableData>(correction));
+  TableData t = base;
+  t.path.clear();
+  const Eigen::Matrix3Xd P = table_node_positions(g);
+  double d[kTableStride];
+  for (long k = 0; k < P.cols(); ++k) {
+    corr.coefficients(P.col(k), d);
+    scale_out(g.r_min_m / P.col(k).norm(), d);  // the stored (scaled) form, as the base's values
+    double* v = t.values.data() + k * kTableStride;
+    for (int c = 0; c < kTableChannels; ++c) v[c] += d[c];
+  }
+  return t;
+}
+
 // --- Files ---
 // Layout (little-endian, as written by this machine): magic "TLTABLE\0", u32 version, u32 0,
 // u64 key, f64 r_min, r_max, servicer radius, contact, k_c, i32 n_face, n_radial, channels,
 // stride, i64 held-out points, f64 phi_S, phi_T, F, L, L_ST, C errors, u32 description
-// length, description, u64 value count, f64 values, u64 FNV-1a of every byte before it.
+// length, description, [version 2: u32 source length, source,] u64 value count, f64 values,
+// u64 FNV-1a of every byte before it.
 
 namespace {
 struct Writer {
@@ -535,6 +589,8 @@ std::string serialize_table(const TableData& t) {
   for (double v : {a.phi_S_V, a.phi_T_V, a.F_rel_max, a.L_rel_max, a.L_ST_rel_max, a.C_rel_max}) w.pod(v);
   w.pod(std::uint32_t(t.description.size()));
   w.b += t.description;
+  w.pod(std::uint32_t(t.source.size()));
+  w.b += t.source;
   w.pod(std::uint64_t(t.values.size()));
   w.b.append(reinterpret_cast<const char*>(t.values.data()), t.values.size() * sizeof(double));
   Fnv f;
@@ -566,8 +622,8 @@ TableData parse_table(const std::string& bytes, const std::string& path) {
     r.fault("not a touchless table file (its first bytes are not \"TLTABLE\")");
   r.at = 8;
   const auto version = r.pod<std::uint32_t>("the format version");
-  if (version != kTableFormatVersion)
-    r.fault("format version " + std::to_string(version) + "; this build reads version " +
+  if (version != kTableFormatVersion && version != 1)
+    r.fault("format version " + std::to_string(version) + "; this build reads versions 1 and " +
             std::to_string(kTableFormatVersion) + ": rebuild the table");
   r.pod<std::uint32_t>("the header");
   TableData t;
@@ -591,6 +647,13 @@ TableData parse_table(const std::string& bytes, const std::string& path) {
     r.fault("truncated: the description of " + std::to_string(desc) + " bytes runs past the end of the file");
   t.description = bytes.substr(r.at, desc);
   r.at += desc;
+  if (version >= 2) {
+    const auto src = r.pod<std::uint32_t>("the source length");
+    if (src > bytes.size() - r.at)
+      r.fault("truncated: the source of " + std::to_string(src) + " bytes runs past the end of the file");
+    t.source = bytes.substr(r.at, src);
+    r.at += src;
+  }
   const auto n_values = r.pod<std::uint64_t>("the value count");
   // The checksum before the contents' meaning: a flipped bit anywhere is "corrupted".
   if (n_values > (bytes.size() - r.at) / sizeof(double))

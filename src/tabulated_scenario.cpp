@@ -26,6 +26,17 @@ std::uint64_t scenario_table_key(const Scenario& s, const TableGrid& grid) {
   return table_key(scenario_truth_target(s), scenario_truth_servicer(s), s.k_c, grid);
 }
 
+std::uint64_t source_table_key(const Scenario& s, const TableGrid& grid, const std::string& source) {
+  // The same hash as table_key with the source's own identity in place of the sphere sets.
+  const SphereSet<Eigen::Dynamic> none;  // empty: the source string identifies the model
+  const Eigen::Vector3d cm = target_mass_properties(s).cm_B_m;
+  std::ostringstream id;
+  id.precision(17);
+  id << source << "|target " << int(s.target) << "|cm " << cm[0] << ' ' << cm[1] << ' ' << cm[2] << "|servicer "
+     << s.servicer_radius_m;
+  return table_key(none, none, s.k_c, grid, id.str());
+}
+
 TableData build_scenario_table(const Scenario& s, const TableGrid& grid, int threads, const BuildProgress& progress,
                                long heldout) {
   const SphereSet<Eigen::Dynamic> target = scenario_truth_target(s), servicer = scenario_truth_servicer(s);
@@ -83,10 +94,12 @@ void check_table_domain(const Scenario& s, const TableData& t, const Vector6d& X
 
 TabulatedInteraction scenario_tabulated_truth(const Scenario& s) {
   const std::shared_ptr<const TableData> t = load_table_shared(s.truth_table);
-  const std::uint64_t want = scenario_table_key(s, t->grid);
+  const std::uint64_t want =
+      t->source == "msm" ? scenario_table_key(s, t->grid) : source_table_key(s, t->grid, t->source);
   if (t->key != want) {
     std::ostringstream m;
-    m << "built for another truth model, servicer, k_c or CM (table key " << std::hex << t->key
+    m << "built for another " << (t->source == "msm" ? "truth model, servicer" : "target, servicer radius")
+      << ", k_c or CM (table key " << std::hex << t->key
       << ", this scenario's " << want << "): rebuild it (touchless.tables)";
     throw InvalidInput("truth_table", s.truth_table, m.str());
   }

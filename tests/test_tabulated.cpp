@@ -201,13 +201,118 @@ TEST_CASE("Table files: round trip, and truncated, corrupted or other-version fi
   std::string flipped = bytes;
   flipped[bytes.size() / 2] ^= 0x10;
   CHECK(fault(flipped).find(path + ": corrupted: the checksum") != std::string::npos);
-  std::string v2 = bytes;
-  v2[8] = 2;  // the format version field follows the 8-byte magic
-  CHECK(fault(v2).find("format version 2; this build reads version 1") != std::string::npos);
+  std::string v3 = bytes;
+  v3[8] = 3;  // the format version field follows the 8-byte magic
+  CHECK(fault(v3).find("format version 3; this build reads versions 1 and 2") != std::string::npos);
   CHECK(fault("hello world, not a table").find("not a touchless table file") != std::string::npos);
   CHECK(fault(bytes + "x").find("trailing bytes") != std::string::npos);
   std::filesystem::remove(path);
   CHECK(message_of<InvalidInput>([&] { load_table(path); }).find("cannot open") != std::string::npos);
+}
+
+namespace {
+std::uint64_t fnv1a(const std::string& b) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : b) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+}  // namespace
+
+TEST_CASE("A version 1 file (no source) still loads, as an MSM table with its key", "[tabulated]") {
+  TableData t = *make_table(table3(), one_sphere(), grid(4, 3));
+  t.description = "v1";
+  std::string b = serialize_table(t);
+  // Version 2 inserts u32 length + the source after the description; version 1 has neither.
+  const std::size_t desc_at = 8 + 4 + 4 + 8 + 5 * 8 + 4 * 4 + 8 + 6 * 8;
+  REQUIRE(b.substr(desc_at + 4, 2) == "v1");
+  const std::size_t src_at = desc_at + 4 + 2;
+  REQUIRE(b.substr(src_at + 4, 3) == "msm");
+  std::string v1 = b.substr(0, src_at) + b.substr(src_at + 4 + 3, b.size() - 8 - (src_at + 7));
+  v1[8] = 1;
+  const std::uint64_t sum = fnv1a(v1);
+  v1.append(reinterpret_cast<const char*>(&sum), 8);
+  const TableData back = parse_table(v1, "v1.tltab");
+  CHECK(back.source == "msm");
+  CHECK(back.key == t.key);
+  CHECK(back.values == t.values);
+}
+
+TEST_CASE("Tables from node values, and a fine table corrected by a coarse one", "[tabulated]") {
+  const TableGrid fine = grid(16, 8), coarse = grid(12, 6);
+  const auto A = make_table(table3(), one_sphere(), fine);
+  // table_from_values at the nodes gives the sampler's table exactly.
+  const Eigen::Matrix3Xd P = table_node_positions(coarse);
+  REQUIRE(P.cols() == coarse.nodes());
+  const CoefficientFn fA = msm_sampler(table3(), one_sphere(), kCoulomb)();
+  const SphereSet<Eigen::Dynamic> two = msm_model<Eigen::Dynamic>(box_and_panel().cm_B_m, 2);
+  const CoefficientFn fB = msm_sampler(two, one_sphere(), kCoulomb)();
+  std::vector<double> a_vals(P.cols() * kTableChannels), d_vals(P.cols() * kTableChannels);
+  double a[kTableStride], b[kTableStride];
+  for (Eigen::Index k = 0; k < P.cols(); ++k) {
+    fA(P.col(k), a);
+    fB(P.col(k), b);
+    for (int c = 0; c < kTableChannels; ++c) {
+      a_vals[k * kTableChannels + c] = a[c];
+      d_vals[k * kTableChannels + c] = b[c] - a[c];
+    }
+  }
+  CHECK(table_from_values(coarse, a_vals.data(), P.cols()).values == make_table(table3(), one_sphere(), coarse)->values);
+  CHECK_THROWS_AS(table_from_values(coarse, a_vals.data(), P.cols() - 1), InvalidInput);
+  a_vals[5] = std::nan("");
+  CHECK_THROWS_AS(table_from_values(coarse, a_vals.data(), P.cols()), NumericalError);
+  // A zero correction leaves the base as it is.
+  const std::vector<double> zero(P.cols() * kTableChannels, 0.0);
+  CHECK(corrected_table(*A, table_from_values(coarse, zero.data(), P.cols())).values == A->values);
+  // Table 3 (3 spheres) + the coarse (2-sphere - 3-sphere) difference is close to the
+  // 2-sphere model itself: far closer than the 3-sphere table is.
+  const TabulatedInteraction AB(
+      std::make_shared<const TableData>(corrected_table(*A, table_from_values(coarse, d_vals.data(), P.cols()))));
+  const TabulatedInteraction A_only(A);
+  const TableAccuracy e_corrected = measure_accuracy(AB, fB, 300, 7, 20e3, -20e3);
+  const TableAccuracy e_base = measure_accuracy(A_only, fB, 300, 7, 20e3, -20e3);
+  INFO("F: corrected " << e_corrected.F_rel_max << ", uncorrected " << e_base.F_rel_max);
+  CHECK(e_corrected.F_rel_max < 0.05 * e_base.F_rel_max);
+  CHECK(e_corrected.L_rel_max < 0.2 * e_base.L_rel_max);
+  // The correction must cover the base's domain.
+  CHECK_THROWS_AS(corrected_table(*A, table_from_values(grid(12, 6, 13.0, 39.0), zero.data(), P.cols())), InvalidInput);
+}
+
+TEST_CASE("A table of another source is keyed by the scenario's target, CM, servicer and grid", "[tabulated]") {
+  Scenario s = preset("fig8");
+  const TableGrid g = grid(8, 8);
+  const std::uint64_t k = source_table_key(s, g, "bem-corrected;x");
+  CHECK(k == source_table_key(s, g, "bem-corrected;x"));
+  CHECK(k != source_table_key(s, g, "bem-corrected;y"));
+  CHECK(k != source_table_key(s, grid(8, 9), "bem-corrected;x"));
+  Scenario o = s;
+  o.offset_mass = OffsetMass::XEdge;
+  CHECK(k != source_table_key(o, g, "bem-corrected;x"));
+  o = s;
+  o.servicer_radius_m = 2.5;
+  CHECK(k != source_table_key(o, g, "bem-corrected;x"));
+  o = s;
+  o.k_c = 9e9;
+  CHECK(k != source_table_key(o, g, "bem-corrected;x"));
+  o = s;
+  o.target = TargetKind::Cylinder;
+  CHECK(k != source_table_key(o, g, "bem-corrected;x"));
+  // The truth model does not enter: the source replaces it.
+  o = s;
+  o.truth_spheres = 2;
+  CHECK(k == source_table_key(o, g, "bem-corrected;x"));
+  // The run checks a source table's key against its scenario.
+  TableData t = *make_table(scenario_truth_target(s), scenario_truth_servicer(s), grid(8, 8, 13.0, 40.0));
+  t.source = "bem-corrected;x";
+  t.key = source_table_key(s, t.grid, t.source);
+  const std::string path = temp_path("source.tltab");
+  save_table(t, path);
+  s.truth_table = path;
+  s.hours = 0.05;
+  CHECK_NOTHROW(scenario_tabulated_truth(s));
+  s.offset_mass = OffsetMass::XEdge;
+  CHECK(message_of<InvalidInput>([&] { scenario_tabulated_truth(s); }).find("built for another target") !=
+        std::string::npos);
+  std::filesystem::remove(path);
 }
 
 TEST_CASE("The key changes with everything that defines a table", "[tabulated]") {

@@ -221,8 +221,9 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   // Tabulated truth, docs/fields.md "Tabulated interactions" (issue 20).
   v("truth_table", &S::truth_table,
     "path of a table file of the truth interaction (touchless.tables; truth_model =\n"
-    "'tabulated:<model>' builds or finds it in the cache); it must have been built for this\n"
-    "truth model, servicer, k_c and CM; empty: the truth is evaluated directly");
+    "'tabulated:<model>' builds or finds it in the cache, 'tabulated:bem' the boundary-element\n"
+    "table); it must have been built for this truth model (or target), servicer, k_c and CM;\n"
+    "empty: the truth is evaluated directly");
   // Electrostatics (§2) and potential control (§5, eqs 9-11).
   v("k_c", &S::k_c, "[N m^2/C^2] Coulomb constant (eq 1)");
   v("rcond_min", &S::rcond_min, "smallest accepted reciprocal condition estimate of the elastance");

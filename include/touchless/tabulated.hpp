@@ -34,7 +34,11 @@ namespace touchless {
 
 struct Scenario;
 
-inline constexpr std::uint32_t kTableFormatVersion = 1;
+//! Version 2 adds the source (how the node values were obtained); version 1 files (MSM tables)
+//! are still read.
+inline constexpr std::uint32_t kTableFormatVersion = 2;
+//! Version of the key's hash layout (unchanged by format 2: version 1 files keep their keys).
+inline constexpr std::uint32_t kTableKeySchema = 1;
 inline constexpr int kTableChannels = 21;  //!< F_SS, F_ST, F_TT, L_SS, L_ST, L_TT (3 each), C_SS, C_ST, C_TT
 inline constexpr int kTableStride = 24;    //!< doubles per node (padded for SIMD pairs)
 
@@ -74,6 +78,10 @@ struct TableData {
   double contact_m = 0;            //!< [m] conservative contact distance (any direction)
   double k_c = kCoulomb;
   std::string description;         //!< model, servicer, source (text)
+  //! How the values were obtained: "msm" (sampled from the MSM truth; the key hashes its
+  //! spheres), or a self-describing source such as "bem-corrected;..." (fields.md: the key
+  //! hashes this string with the scenario's target, true CM, servicer radius, k_c and grid).
+  std::string source = "msm";
   TableAccuracy accuracy;
   std::vector<double> values;      //!< nodes() * kTableStride, node order (face, a, b, radial)
   std::string path;                //!< file it was loaded from (for messages); empty: in memory
@@ -168,6 +176,15 @@ double contact_distance_m(const SphereSet<Eigen::Dynamic>& target, const SphereS
 std::uint64_t table_key(const SphereSet<Eigen::Dynamic>& target, const SphereSet<Eigen::Dynamic>& servicer,
                         double k_c, const TableGrid& grid, const std::string& source = "msm");
 
+//! [m] The grid's node positions (3 x nodes, node order of TableData::values).
+Eigen::Matrix3Xd table_node_positions(const TableGrid& grid);
+//! A table from the 21 physical coefficients at every node (nodes x 21, row-major, the order of
+//! table_node_positions); NumericalError naming the node for a value that is not finite.
+TableData table_from_values(const TableGrid& grid, const double* values21, long n_rows);
+//! base + correction at base's nodes: the correction (a coarser table of a difference, same
+//! domain) interpolated there and added, channel by channel. Key and provenance are the caller's.
+TableData corrected_table(const TableData& base, const TableData& correction);
+
 // --- Files (format version kTableFormatVersion, docs/fields.md) ---
 //! The bytes of a table file.
 std::string serialize_table(const TableData& t);
@@ -186,6 +203,9 @@ TableData parse_table(const std::string& bytes, const std::string& path);
 SphereSet<Eigen::Dynamic> scenario_truth_target(const Scenario& s);
 SphereSet<Eigen::Dynamic> scenario_truth_servicer(const Scenario& s);
 std::uint64_t scenario_table_key(const Scenario& s, const TableGrid& grid);
+//! The key of a table of another source (TableData::source != "msm", e.g. the boundary-element
+//! table): source, target kind, true CM, servicer radius, k_c and grid.
+std::uint64_t source_table_key(const Scenario& s, const TableGrid& grid, const std::string& source);
 //! Builds the scenario truth's table (with the held-out accuracy on 2,000 points).
 TableData build_scenario_table(const Scenario& s, const TableGrid& grid, int threads = 0,
                                const BuildProgress& progress = {}, long heldout = 2000);

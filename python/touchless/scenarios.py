@@ -67,6 +67,8 @@ def _merged(base: Scenario, overrides: Mapping[str, Any], base_dir: Path | None 
             value = {**d["optimizer"], **value}
         if key == "truth_model" and isinstance(value, str) and value.startswith(tables.PREFIX):
             tabulated = (value, *tables.parse_spec(value))  # built below, once every field is set
+            if tabulated[1] == tables.BEM:
+                continue  # the boundary-element table is the truth: no MSM truth model
             value = tabulated[1]
         if key in MODEL_FIELDS and isinstance(value, (str, os.PathLike)):
             try:
@@ -75,9 +77,10 @@ def _merged(base: Scenario, overrides: Mapping[str, Any], base_dir: Path | None 
                 raise ValueError(f"{key} = {str(value)!r}: {e}") from None
         d[key] = value
     if tabulated is not None:  # issue 20: the table of this truth, servicer, k_c and CM
-        spec, _, grid = tabulated
+        spec, model, grid = tabulated
+        ensure = tables.ensure_bem_table if model == tables.BEM else tables.ensure_table
         try:
-            d["truth_table"] = str(tables.ensure_table(Scenario.from_dict({**d, "truth_table": ""}), grid))
+            d["truth_table"] = str(ensure(Scenario.from_dict({**d, "truth_table": ""}), grid))
         except ValueError as e:
             raise ValueError(f"truth_model = {spec!r}: {e}") from None
     return d

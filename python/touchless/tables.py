@@ -14,6 +14,11 @@ Selecting a tabulated truth::
 
 builds the table on first use (parallel, with progress) and sets ``truth_table``. Grid
 options follow the model name: ``"tabulated:box-and-panel-gsmsm-400;n_face=32;r_min_m=14"``.
+
+``"tabulated:bem"`` selects the boundary-element truth of the scenario's target
+(:mod:`touchless.fields.table`; needs the ``fields`` extra): the field-fitted MSM table plus
+the boundary-element correction on a coarse grid (``"tabulated:bem;coarse=12x6"``), built once
+in about 40 minutes on two cores, resumable, and cached like the others.
 """
 
 from __future__ import annotations
@@ -29,7 +34,8 @@ from typing import Any
 
 from . import _core
 
-__all__ = ["DEFAULT_GRID", "PREFIX", "build", "cache_dir", "ensure_table", "load", "parse_spec", "table_path"]
+__all__ = ["BEM", "DEFAULT_GRID", "PREFIX", "build", "cache_dir", "ensure_bem_table", "ensure_table", "load",
+           "parse_spec", "table_path"]
 
 #: Prefix of a tabulated truth_model value.
 PREFIX = "tabulated:"
@@ -37,6 +43,8 @@ PREFIX = "tabulated:"
 DEFAULT_GRID: dict[str, Any] = {"r_min_m": 12.5, "r_max_m": 40.0, "n_face": 48, "n_radial": 24}
 _GRID_TYPES = {"r_min_m": float, "r_max_m": float, "n_face": int, "n_radial": int}
 SUFFIX = ".tltab"
+#: The model name of the boundary-element truth ("tabulated:bem").
+BEM = "bem"
 
 
 def cache_dir() -> Path:
@@ -49,7 +57,8 @@ def cache_dir() -> Path:
 
 
 def parse_spec(value: str) -> tuple[str, dict[str, Any]]:
-    """``"tabulated:<model>[;key=value...]"`` -> (model, grid); ValueError naming the option."""
+    """``"tabulated:<model>[;key=value...]"`` -> (model, grid); ValueError naming the option.
+    For ``bem`` the grid may also hold ``coarse`` = (n_face, n_radial) of the correction."""
     if not value.startswith(PREFIX):
         raise ValueError(f"{value!r}: a tabulated truth is spelled '{PREFIX}<model>[;n_face=24;...]'")
     model, *opts = value[len(PREFIX):].split(";")
@@ -59,6 +68,13 @@ def parse_spec(value: str) -> tuple[str, dict[str, Any]]:
     for opt in opts:
         key, eq, text = opt.partition("=")
         key = key.strip()
+        if model == BEM and key == "coarse" and eq:
+            try:
+                nf, nr = (int(x) for x in text.lower().split("x"))
+            except ValueError:
+                raise ValueError(f"{value!r}: coarse = {text!r}: expected <n_face>x<n_radial>, e.g. 12x6") from None
+            grid["coarse"] = (nf, nr)
+            continue
         if not eq or key not in _GRID_TYPES:
             raise ValueError(f"{value!r}: option {opt!r}: expected key=value with key one of {', '.join(_GRID_TYPES)}")
         try:
@@ -153,6 +169,20 @@ def ensure_table(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None
             return path
         build(s, g, threads=threads, progress=progress).save(str(path))
     return path
+
+
+def ensure_bem_table(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, workers: int = 2,
+                     progress: bool = True) -> Path:
+    """The cached boundary-element table of the scenario's target (touchless.fields.table):
+    found, or built and saved. ``grid`` may carry ``coarse`` = (n_face, n_radial)."""
+    g = dict(grid or {})
+    coarse = g.pop("coarse", None)
+    try:
+        from .fields import table as bem_table  # noqa: PLC0415 (needs the fields extra)
+    except ImportError as e:
+        raise ValueError(f"the boundary-element table needs the 'fields' extra (bempp-cl): {e}") from None
+    kw = {} if coarse is None else {"coarse": coarse}
+    return bem_table.ensure(_direct(scenario), _grid(g), workers=workers, progress=progress, **kw)
 
 
 def load(path: str | os.PathLike[str]) -> _core.Table:
