@@ -14,7 +14,8 @@
 # leaks (the interpreter's own) are counted and ignored. Any ASan/UBSan error fails.
 # Left out by default (checked on this machine):
 #  - the boundary-element tests (test_fields*.py, test_study_fidelity.py, the guide's fields
-#    snippet): bempp-cl and touchless.fields.response JIT-compile with numba. numba runs under
+#    snippet, the one real field solve of test_bem_table.py; its other tests, which stand a
+#    cheap MSM field in for the solve, run here): bempp-cl and touchless.fields.response JIT-compile with numba. numba runs under
 #    the preloaded ASan, but one tiny njit function took 35 s instead of 2.8 s and left 1,652
 #    leak records of llvmlite's LLVM; the suite's bempp JIT (about 30 s unsanitized) would
 #    take several minutes. The only engine call of touchless.fields is _core.MsmInteraction,
@@ -31,10 +32,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup.sh
-BUILD=${TOUCHLESS_ASAN_DIR:-build/asan}
-.venv/bin/python -c "import pybind11" 2>/dev/null || .venv/bin/python -m pip install -q --disable-pip-version-check "pybind11>=3"
-cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOUCHLESS_SANITIZE=ON -DTOUCHLESS_BUILD_PYTHON=ON \
-  -DPython_EXECUTABLE="$PWD/.venv/bin/python" -Dpybind11_DIR="$(.venv/bin/python -m pybind11 --cmakedir)" >/dev/null
+source .ci/asan-tree.sh
 cmake --build "$BUILD" -j "${JOBS:-2}" --target _core
 
 # The package: the sources of python/touchless plus the sanitized extension.
@@ -80,7 +78,8 @@ status=0
 default_args=(tests/python --ignore=tests/python/test_fields.py --ignore=tests/python/test_fields_fit.py
   --ignore=tests/python/test_study_fidelity.py --ignore=tests/python/test_viewer.py
   --ignore=tests/python/test_examples.py
-  --deselect=tests/python/test_readme.py::test_guide_fields_snippet_runs)
+  --deselect=tests/python/test_readme.py::test_guide_fields_snippet_runs
+  --deselect=tests/python/test_bem_table.py::test_coarse_nodes_are_the_extrapolated_field_of_the_fidelity_datasets)
 [ $# -gt 0 ] || set -- "${default_args[@]}"
 "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$@" || status=$?
 unset LD_PRELOAD

@@ -30,7 +30,7 @@ import numpy as np
 
 import touchless
 from touchless import tables
-from touchless.studies.tumbles import CONFIGURATIONS, _tumble_sampler, _uniform_quaternion, tumble_metrics
+from touchless.studies.tumbles import CONFIGURATIONS, tumble_metrics, tumble_samples
 
 
 def _peak_rss_mb() -> float:
@@ -38,7 +38,7 @@ def _peak_rss_mb() -> float:
 
 
 def _timed_sweep(base: touchless.Scenario, out: Path, n: int, seed: int, **kw: object) -> dict[str, float]:
-    samples = {"quat0_BN": _uniform_quaternion, "omega0_BN_B_rad_s": _tumble_sampler(2.0)}
+    samples = tumble_samples(2.0)
     t0 = time.perf_counter()
     df = touchless.sweep(base, samples=samples, n=n, seed=seed, metrics=tumble_metrics, out=out, progress=False,
                          **kw)  # fmt: skip

@@ -67,3 +67,17 @@ def test_shipped_fitted_model_beats_table3_against_bem() -> None:
                       np.linalg.norm(L - r.torque_target_B) / np.linalg.norm(r.torque_target_B))
     assert errs["fitted"][0] < 0.01 and errs["fitted"][1] < 0.03
     assert errs["fitted"][0] < errs["table3"][0]
+
+
+def test_a_run_takes_a_tabulated_spec_as_its_truth(tmp_path, monkeypatch) -> None:
+    # The boundary-element truth rows pass "tabulated:bem" as the truth; the same path with a
+    # cheap tabulated model: the truth is the table, the control the given model.
+    monkeypatch.setenv("TOUCHLESS_CACHE_DIR", str(tmp_path))
+    t3 = models.load_model("table3-3")
+    spec = "tabulated:table3-3;n_face=8;n_radial=6;r_min_m=13"
+    tab = fidelity_module._run("fig8", 0.5, spec, t3, tabulated=True)
+    direct = fidelity_module._run("fig8", 0.5, t3, t3, tabulated=False)
+    assert tab["completed"] and direct["completed"]
+    assert len(list(tmp_path.glob("*.tltab"))) == 1
+    assert tab["T_end_J"] != direct["T_end_J"]  # another truth (the coarse table), really run
+    assert tab["T_end_J"] == pytest.approx(direct["T_end_J"], rel=1e-3)

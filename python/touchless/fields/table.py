@@ -271,7 +271,7 @@ def _contact_m(target: str, cm: np.ndarray, servicer_radius_m: float) -> float:
 
 
 def build(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, coarse: Sequence[int] | None = None,
-          workers: int = 2, heldout: int = 40, progress: bool = True, parts: Path | None = None,
+          workers: int = 2, heldout: int = 100, progress: bool = True, parts: Path | None = None,
           levels_m: Sequence[float] | None = None, servicer_edge_m: float | None = None,
           report: dict | None = None) -> _core.Table:
     """Builds the boundary-element table of the scenario's target (not cached: see
@@ -333,7 +333,7 @@ def build(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, co
 
 
 def ensure(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, coarse: Sequence[int] | None = None,
-           workers: int = 2, progress: bool = True, heldout: int = 40) -> Path:
+           workers: int = 2, progress: bool = True, heldout: int = 100) -> Path:
     """The cached boundary-element table of the scenario's target with this grid: found, or
     built (resuming from kept chunks) and saved, with its report beside it (``<key>.json``)."""
     import shutil  # noqa: PLC0415

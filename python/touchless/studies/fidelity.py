@@ -187,20 +187,22 @@ def _best_truth(rows: list[dict], target: str) -> str:
     return min(cand, key=lambda r: r["dF_median"] + r["dL_median"])["model"]
 
 
-def _run(preset: str, hours: float, truth: dict, control: dict, tabulated: bool = False, **kw: Any) -> dict:
+def _run(preset: str, hours: float, truth: dict | str, control: dict, tabulated: bool = False, **kw: Any) -> dict:
     """One run, the truth's servicer polarising (SERVICER_SPHERES spheres; the control model
     keeps one); a refused scenario or a failed run is reported, not raised (the partial
     history's numbers are kept). tabulated: the truth through its cached table
-    (touchless.tables, docs/fields.md "Tabulated interactions"; built on first use)."""
+    (touchless.tables, docs/fields.md "Tabulated interactions"; built on first use). truth may
+    also be a tabulated spec such as "tabulated:bem" (the boundary-element table)."""
     from .. import SimulationError, _core, tables
     from ..result import Result
     from ..scenarios import scenario
 
     keys = ("name", "radius_m", "position_O_m", "provenance")
     try:
-        s = scenario(preset, hours=hours, truth_model={k: truth[k] for k in keys},
+        truth_model = truth if isinstance(truth, str) else {k: truth[k] for k in keys}
+        s = scenario(preset, hours=hours, truth_model=truth_model,
                      control_model={k: control[k] for k in keys}, servicer_spheres=SERVICER_SPHERES, **kw)
-        if tabulated:
+        if tabulated and not isinstance(truth, str):
             s.truth_table = str(tables.ensure_table(s, progress=False))
         r = Result.from_core(_core.simulate(s))
     except SimulationError as e:
@@ -225,8 +227,15 @@ def _run(preset: str, hours: float, truth: dict, control: dict, tabulated: bool 
 TABULATED_DETUMBLE = True
 
 
-def detumble(models: dict[str, dict[str, dict]], rows: list[dict], hours: float, log: Callable[[str], None]) -> list[dict]:
-    """fig8 and fig14 (box-and-panel) and the cylinder preset with the best fitted truth."""
+#: The truth with no MSM fitting error: the boundary-element table (docs/fields.md "The
+#: boundary-element table"; built once, about 14 min on 2 cores, and cached), for fig8.
+BEM_TRUTH = "tabulated:bem"
+
+
+def detumble(models: dict[str, dict[str, dict]], rows: list[dict], hours: float, log: Callable[[str], None],
+             bem_truth: bool = False) -> list[dict]:
+    """fig8 and fig14 (box-and-panel) and the cylinder preset with the best fitted truth; with
+    bem_truth, fig8 again with the boundary-element table as the truth."""
     out = []
     cases = [("fig8", "box-and-panel"), ("fig14", "box-and-panel"), ("cylinder", "cylinder")]
     for preset, tname in cases:
@@ -240,6 +249,14 @@ def detumble(models: dict[str, dict[str, dict]], rows: list[dict], hours: float,
             res = _run(preset, hours, truth, models[tname][c], tabulated=TABULATED_DETUMBLE)
             out.append({"preset": preset, "truth": truth_name, "control": c, "tabulated": TABULATED_DETUMBLE, **res})
             log(f"detumble {preset}: truth {truth_name}, control {c}: {time.perf_counter() - t0:.1f} s")
+    if bem_truth and "box-and-panel" in models:
+        m = models["box-and-panel"]
+        for c in [_best_truth(rows, "box-and-panel"), *(k for k in m if k.startswith("table3") or
+                                                        k in ("vmsm-1", "vmsm-2", "vmsm-3", "vmsm-5"))]:
+            t0 = time.perf_counter()
+            res = _run("fig8", hours, BEM_TRUTH, m[c], tabulated=True)
+            out.append({"preset": "fig8", "truth": "bem-table", "control": c, "tabulated": True, **res})
+            log(f"detumble fig8: truth bem-table, control {c}: {time.perf_counter() - t0:.1f} s")
     return out
 
 
@@ -274,8 +291,8 @@ def fidelity(
     fidelity_separation.csv, fidelity_errors.png, models/*.toml and the summary.
 
     n: servicer positions in each of the fitting and checking sets (full size 100);
-    hours: each detumble run (full size 240); quick: coarse BEM meshes and fewer models
-    (for tests)."""
+    hours: each detumble run (full size 240); quick: coarse BEM meshes and fewer models, and
+    no boundary-element-table truth (for tests)."""
     import csv
 
     from ..sweep.table import atomic_write
@@ -292,7 +309,7 @@ def fidelity(
         m, r, i = model_errors(target, cm, outp, n, levels, vk, sn, log, graded_n=gn, graded_band_m=band)
         models[tname], info[tname] = m, i
         rows += r
-    det = detumble(models, rows, hours, log)
+    det = detumble(models, rows, hours, log, bem_truth=not quick and "box-and-panel" in targets)
     sep = separation(models, rows, hours, r_stars if not quick else r_stars[:2], log)
 
     def write_csv(name: str, table: list[dict]) -> Path:

@@ -152,6 +152,14 @@ def _tumble_sampler(omega_deg_s: float | tuple[float, float]) -> Any:
     return draw
 
 
+def tumble_samples(omega_deg_s: float | tuple[float, float] = 2.0) -> dict[str, Any]:
+    """The study's samplers of the initial state, by Scenario field: attitude uniform on SO(3),
+    rate direction uniform with the magnitude ``omega_deg_s`` [deg/s] (or uniform in a range).
+    Attitude first, then the rate: the same seed gives the same states in every sweep that
+    uses them (touchless.sweep ``samples=``)."""
+    return {"quat0_BN": _uniform_quaternion, "omega0_BN_B_rad_s": _tumble_sampler(omega_deg_s)}
+
+
 def tumbles(
     out_dir: str | os.PathLike[str],
     *,
@@ -195,8 +203,7 @@ def tumbles(
     out.mkdir(parents=True, exist_ok=True)
     table_path = out / "tumbles.parquet"
     base_s = scenario(base, **CONFIGURATIONS[configuration])
-    # Attitude first, then the rate: the same seed gives the same states for every guidance.
-    samples = {"quat0_BN": _uniform_quaternion, "omega0_BN_B_rad_s": _tumble_sampler(omega_deg_s)}
+    samples = tumble_samples(omega_deg_s)  # the same seed: the same states for every guidance
     settings = RunSettings(hours=hours, workers=workers, client=client, processes=processes, progress=progress)
     frames = []
     for name, overrides in chosen.items():
