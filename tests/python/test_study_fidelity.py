@@ -81,3 +81,24 @@ def test_a_run_takes_a_tabulated_spec_as_its_truth(tmp_path, monkeypatch) -> Non
     assert len(list(tmp_path.glob("*.tltab"))) == 1
     assert tab["T_end_J"] != direct["T_end_J"]  # another truth (the coarse table), really run
     assert tab["T_end_J"] == pytest.approx(direct["T_end_J"], rel=1e-3)
+
+
+def test_fitted_models_are_kept_and_keyed_by_their_data(tmp_path) -> None:
+    from types import SimpleNamespace
+
+    m = {"vmsm-2": {"name": "x-vmsm-2", "radius_m": np.array([1.0, 2.0]), "position_O_m": np.eye(2, 3),
+                    "provenance": "test", "cost": 0.5}}
+    p = tmp_path / "fits.json"
+    fidelity_module._save_fits(p, m)
+    back = fidelity_module._load_fits(p)
+    assert back is not None and set(back) == {"vmsm-2"}
+    np.testing.assert_array_equal(back["vmsm-2"]["position_O_m"], m["vmsm-2"]["position_O_m"])
+    assert back["vmsm-2"]["provenance"] == "test" and back["vmsm-2"]["cost"] == 0.5
+    p.write_text("{not json")
+    assert fidelity_module._load_fits(p) is None  # unreadable: fitted again
+    ds = SimpleNamespace(positions_B_m=np.ones((3, 3)), F=np.ones((3, 3, 3)), L=np.ones((3, 3, 3)), C=np.ones((3, 2, 2)))
+    k = fidelity_module._fit_key("box-and-panel", ds, 3.3e-10, (1, 2), (50,), (200,), (15.0, 30.0))
+    assert k == fidelity_module._fit_key("box-and-panel", ds, 3.3e-10, (1, 2), (50,), (200,), (15.0, 30.0))
+    ds.F = ds.F * 1.0000001
+    assert k != fidelity_module._fit_key("box-and-panel", ds, 3.3e-10, (1, 2), (50,), (200,), (15.0, 30.0))
+    assert k != fidelity_module._fit_key("box-and-panel", ds, 3.3e-10, (1, 2, 3), (50,), (200,), (15.0, 30.0))

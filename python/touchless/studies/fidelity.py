@@ -17,6 +17,7 @@ Fitted models are written to DIR/models/*.toml (loadable by path with touchless.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -58,6 +59,74 @@ def _table3() -> dict[str, dict]:
     return {f"table3-{n}": load_model(f"table3-{n}") for n in (1, 2, 3)}
 
 
+def _fit_key(target: str, ds_fit: Any, C_F: float, volume_k: Sequence[int], surface_n: Sequence[int],
+             graded_n: Sequence[int], graded_band_m: tuple[float, float]) -> str:
+    """Hash of everything the fitted models depend on: the fitting data, the field's
+    capacitance, the model families and the fitting code itself (fields/fit.py's source)."""
+    import hashlib
+    import inspect
+
+    from ..fields import fit
+
+    h = hashlib.sha1()
+    for a in (ds_fit.positions_B_m, ds_fit.F, ds_fit.L, ds_fit.C):
+        h.update(np.ascontiguousarray(a).tobytes())
+    h.update(json.dumps([target, C_F, list(volume_k), list(surface_n), list(graded_n), list(graded_band_m),
+                         SERVICER_SPHERES]).encode())
+    h.update(inspect.getsource(fit).encode())
+    h.update(inspect.getsource(_fit_models).encode())
+    return h.hexdigest()[:16]
+
+
+def _load_fits(path: Path) -> dict[str, dict] | None:
+    """The fitted models kept by an earlier run, or None (missing or unreadable: fit again)."""
+    try:
+        raw = json.loads(path.read_text())
+        return {k: {**m, "radius_m": np.asarray(m["radius_m"], float),
+                    "position_O_m": np.asarray(m["position_O_m"], float)} for k, m in raw.items()}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+
+
+def _save_fits(path: Path, fitted: dict[str, dict]) -> None:
+    from ..sweep.table import atomic_write
+
+    data = {k: {kk: (np.asarray(v).tolist() if kk in ("radius_m", "position_O_m") else v) for kk, v in m.items()}
+            for k, m in fitted.items()}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(data)))
+
+
+def _fit_models(target: Any, ds_fit: Any, C_F: float, known: dict[str, dict], volume_k: Sequence[int],
+                surface_n: Sequence[int], graded_n: Sequence[int], graded_band_m: tuple[float, float]) -> dict[str, dict]:
+    """The volume (vmsm-k), surface (smsm-n) and graded surface (gsmsm-n) models of one target,
+    fitted to the field (known: Table 3's models, the volume fits' starting points). Kept in
+    the study's cache (_save_fits): a rerun on the same data loads them."""
+    from ..fields import fit
+
+    models: dict[str, dict] = {}
+    best_below: dict | None = None
+    for k in volume_k:
+        start = known.get(f"table3-{k}")
+        refine = None
+        if best_below is not None:  # the fit with fewer spheres plus new small ones along the body
+            extra = k - np.size(best_below["radius_m"])
+            span = np.linspace(0.3, 0.8, extra)
+            lo, hi = target.center_m - [0, 0, target.bound_radius_m], target.center_m + [0, 0, target.bound_radius_m]
+            refine = {"radius_m": np.r_[best_below["radius_m"], np.full(extra, 0.5)],
+                      "position_O_m": np.vstack([best_below["position_O_m"], lo + np.outer(span, hi - lo)])}
+        m = fit.fit_volume(k, ds_fit, start=start, capacitance_F=C_F, name=f"{target.name}-vmsm-{k}",
+                           refine_from=refine)
+        models[f"vmsm-{k}"] = m
+        best_below = m
+    for n in surface_n:
+        models[f"smsm-{n}"] = fit.surface_msm(target, n, C_F, name=f"{target.name}-smsm-{n}")
+    for n in graded_n:  # graded placement, patch-sized radii fitted with the polarisable servicer
+        models[f"gsmsm-{n}"] = fit.graded_surface_msm(target, n, C_F, ds_fit, servicer_spheres=SERVICER_SPHERES,
+                                                      band_m=graded_band_m, name=f"{target.name}-gsmsm-{n}")
+    return models
+
+
 def model_errors(
     target: Any,
     cm: np.ndarray,
@@ -87,27 +156,15 @@ def model_errors(
                     ratio=edge_lengths_m[0] / edge_lengths_m[1])
     C_F = float(C.value)
     models: dict[str, dict] = _table3() if target.name == "box-and-panel" else {}
-    best_below: dict | None = None
-    for k in volume_k:
-        start = models.get(f"table3-{k}")
-        refine = None
-        if best_below is not None:  # the fit with fewer spheres plus new small ones along the body
-            extra = k - np.size(best_below["radius_m"])
-            span = np.linspace(0.3, 0.8, extra)
-            lo, hi = target.center_m - [0, 0, target.bound_radius_m], target.center_m + [0, 0, target.bound_radius_m]
-            refine = {"radius_m": np.r_[best_below["radius_m"], np.full(extra, 0.5)],
-                      "position_O_m": np.vstack([best_below["position_O_m"], lo + np.outer(span, hi - lo)])}
-        m = fit.fit_volume(k, ds_fit, start=start, capacitance_F=C_F, name=f"{target.name}-vmsm-{k}",
-                           refine_from=refine)
-        models[f"vmsm-{k}"] = m
-        best_below = m
-    for n in surface_n:
-        models[f"smsm-{n}"] = fit.surface_msm(target, n, C_F, name=f"{target.name}-smsm-{n}")
-    for n in graded_n:  # graded placement, patch-sized radii fitted with the polarisable servicer
-        models[f"gsmsm-{n}"] = fit.graded_surface_msm(target, n, C_F, ds_fit, servicer_spheres=SERVICER_SPHERES,
-                                                      band_m=graded_band_m, name=f"{target.name}-gsmsm-{n}")
-    log(f"{target.name}: fitted {len(volume_k) + len(surface_n) + len(graded_n)} models, "
-        f"{time.perf_counter() - t0:.0f} s")
+    fits_path = cache / f"fitted-models-{_fit_key(target.name, ds_fit, C_F, volume_k, surface_n, graded_n, graded_band_m)}.json"
+    fitted = _load_fits(fits_path)
+    if fitted is not None:
+        log(f"{target.name}: {len(fitted)} fitted models from {fits_path.name}")
+    else:
+        fitted = _fit_models(target, ds_fit, C_F, models, volume_k, surface_n, graded_n, graded_band_m)
+        _save_fits(fits_path, fitted)
+        log(f"{target.name}: fitted {len(fitted)} models, {time.perf_counter() - t0:.0f} s")
+    models.update(fitted)
     rows = []
     (out / "models").mkdir(parents=True, exist_ok=True)
     for name, m in models.items():
@@ -215,15 +272,23 @@ def _run(preset: str, hours: float, truth: dict | str, control: dict, tabulated:
     def at(h: float) -> float | None:
         return float(np.interp(h, t, T)) if t.size and t[-1] >= h - 1e-9 else None
 
-    return {"T0_J": float(T[0]), "T24_J": at(24.0), "T120_J": at(120.0), "T_end_J": float(T[-1]),
-            "T_end_over_T0": float(T[-1] / T[0]), "dV_m_s": float(np.asarray(r.dV)[-1]),
-            "hours": float(t[-1]), "completed": bool(r.completed), "wall_s": float(r.stats["wall_s"]),
-            "switches": int(r.stats["switches"])}
+    out = {"T0_J": float(T[0]), "T24_J": at(24.0), "T120_J": at(120.0), "T_end_J": float(T[-1]),
+           "T_end_over_T0": float(T[-1] / T[0]), "dV_m_s": float(np.asarray(r.dV)[-1]),
+           "hours": float(t[-1]), "completed": bool(r.completed), "wall_s": float(r.stats["wall_s"]),
+           "switches": int(r.stats["switches"])}
+    if not r.completed:
+        out["error"] = str(r.error).splitlines()[0] if r.error else "incomplete"
+    return out
+
+
+def _outside_table(res: dict) -> bool:
+    """Whether a tabulated run was refused or stopped because the servicer left the table."""
+    return "error" in res and "extrapolates" in res["error"]
 
 
 #: The detumble runs take the truth from its table (one build per truth and CM, cached; T(24 h)
-#: within a few 1e-7 of the direct truth, docs/fields.md). The separation runs stay direct:
-#: their r* reach down to the table's inner radius.
+#: within a few 1e-7 of the direct truth, docs/fields.md). The separation runs too, but a run
+#: whose servicer comes inside the table's 12.5 m (r* = 12.5 m) is run on the direct truth.
 TABULATED_DETUMBLE = True
 
 
@@ -232,47 +297,77 @@ TABULATED_DETUMBLE = True
 BEM_TRUTH = "tabulated:bem"
 
 
+def _in_threads(jobs: list[tuple[str, Callable[[], dict]]], workers: int | None,
+                log: Callable[[str], None]) -> list[dict]:
+    """Runs the jobs (label, call) on `workers` threads (default: the cores; the engine runs
+    without the GIL) and returns their results in the jobs' order."""
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(job: tuple[str, Callable[[], dict]]) -> dict:
+        label, call = job
+        t0 = time.perf_counter()
+        res = call()
+        log(f"{label}: {res.get('T_end_over_T0', res.get('error'))} ({time.perf_counter() - t0:.1f} s)")
+        return res
+
+    with ThreadPoolExecutor(max_workers=max(1, workers or os.cpu_count() or 1)) as pool:
+        return list(pool.map(one, jobs))
+
+
 def detumble(models: dict[str, dict[str, dict]], rows: list[dict], hours: float, log: Callable[[str], None],
-             bem_truth: bool = False) -> list[dict]:
+             bem_truth: bool = False, workers: int | None = None) -> list[dict]:
     """fig8 and fig14 (box-and-panel) and the cylinder preset with the best fitted truth; with
     bem_truth, fig8 again with the boundary-element table as the truth."""
-    out = []
-    cases = [("fig8", "box-and-panel"), ("fig14", "box-and-panel"), ("cylinder", "cylinder")]
-    for preset, tname in cases:
+    cases: list[tuple[dict, Callable[[], dict]]] = []
+    for preset, tname in (("fig8", "box-and-panel"), ("fig14", "box-and-panel"), ("cylinder", "cylinder")):
         if tname not in models:
             continue
         truth_name = _best_truth(rows, tname)
         truth = models[tname][truth_name]
         controls = [m for m in models[tname] if m.startswith("table3") or m in ("vmsm-1", "vmsm-2", "vmsm-3", "vmsm-5")]
         for c in [truth_name, *controls]:
-            t0 = time.perf_counter()
-            res = _run(preset, hours, truth, models[tname][c], tabulated=TABULATED_DETUMBLE)
-            out.append({"preset": preset, "truth": truth_name, "control": c, "tabulated": TABULATED_DETUMBLE, **res})
-            log(f"detumble {preset}: truth {truth_name}, control {c}: {time.perf_counter() - t0:.1f} s")
+            cases.append(({"preset": preset, "truth": truth_name, "control": c, "tabulated": TABULATED_DETUMBLE},
+                          lambda p=preset, t=truth, m=models[tname][c]: _run(p, hours, t, m, tabulated=TABULATED_DETUMBLE)))
     if bem_truth and "box-and-panel" in models:
         m = models["box-and-panel"]
         for c in [_best_truth(rows, "box-and-panel"), *(k for k in m if k.startswith("table3") or
                                                         k in ("vmsm-1", "vmsm-2", "vmsm-3", "vmsm-5"))]:
-            t0 = time.perf_counter()
-            res = _run("fig8", hours, BEM_TRUTH, m[c], tabulated=True)
-            out.append({"preset": "fig8", "truth": "bem-table", "control": c, "tabulated": True, **res})
-            log(f"detumble fig8: truth bem-table, control {c}: {time.perf_counter() - t0:.1f} s")
-    return out
+            cases.append(({"preset": "fig8", "truth": "bem-table", "control": c, "tabulated": True},
+                          lambda ctl=m[c]: _run("fig8", hours, BEM_TRUTH, ctl, tabulated=True)))
+    labels = [f"detumble {k['preset']}: truth {k['truth']}, control {k['control']}" for k, _ in cases]
+    res = _in_threads(list(zip(labels, [c for _, c in cases], strict=True)), workers, log)
+    return [{**k, **r} for (k, _), r in zip(cases, res, strict=True)]
 
 
 def separation(models: dict[str, dict[str, dict]], rows: list[dict], hours: float, r_stars: Sequence[float],
-               log: Callable[[str], None]) -> list[dict]:
+               log: Callable[[str], None], workers: int | None = None) -> list[dict]:
     """Smallest r* at which each control model still halves T, per target."""
-    out = []
+
+    def one(preset: str, truth: dict, control: dict, rs: float) -> dict:
+        # On the truth's table (the detumble runs built it) unless the servicer comes inside its
+        # 12.5 m (at r* = 12.5 m it comes to 9.6 m of the box-and-panel's CM): then directly.
+        res = _run(preset, hours, truth, control, tabulated=True, optimizer={"r_star_m": rs})
+        if _outside_table(res):
+            return {"tabulated": False, **_run(preset, hours, truth, control, optimizer={"r_star_m": rs})}
+        return {"tabulated": True, **res}
+
+    keys, jobs = [], []
     for preset, tname in (("fig8", "box-and-panel"), ("cylinder", "cylinder")):
         if tname not in models:
             continue
         truth = models[tname][_best_truth(rows, tname)]
         for c in [m for m in models[tname] if m.startswith("table3") or m in ("vmsm-1", "vmsm-2", "vmsm-3")]:
             for rs in r_stars:
-                res = _run(preset, hours, truth, models[tname][c], optimizer={"r_star_m": rs})
-                out.append({"preset": preset, "control": c, "r_star_m": rs, **res})
-                log(f"separation {preset} {c} r* = {rs:g} m: {res.get('T_end_over_T0', res.get('error'))}")
+                keys.append({"preset": preset, "control": c, "r_star_m": rs})
+                jobs.append((f"separation {preset} {c} r* = {rs:g} m",
+                             lambda p=preset, t=truth, m=models[tname][c], r=rs: one(p, t, m, r)))
+    # The direct runs (r* = 12.5 m) are the longest: start them first.
+    order = sorted(range(len(jobs)), key=lambda i: keys[i]["r_star_m"])
+    res = _in_threads([jobs[i] for i in order], workers, log)
+    out: list[dict] = [{}] * len(jobs)
+    for i, r in zip(order, res, strict=True):
+        out[i] = {**keys[i], **r}
     return out
 
 
@@ -285,6 +380,7 @@ def fidelity(
     targets: Sequence[str] = ("box-and-panel", "cylinder"),
     r_stars: Sequence[float] = (12.5, 15.0, 17.5, 20.0, 25.0),
     log: Callable[[str], None] = print,
+    workers: int | None = None,
     **_: Any,
 ) -> dict[str, Any]:
     """Runs the three parts; writes DIR/fidelity_errors.csv, fidelity_detumble.csv,
@@ -292,7 +388,8 @@ def fidelity(
 
     n: servicer positions in each of the fitting and checking sets (full size 100);
     hours: each detumble run (full size 240); quick: coarse BEM meshes and fewer models, and
-    no boundary-element-table truth (for tests)."""
+    no boundary-element-table truth (for tests); workers: threads of the runs (default: the
+    cores)."""
     import csv
 
     from ..sweep.table import atomic_write
@@ -309,8 +406,8 @@ def fidelity(
         m, r, i = model_errors(target, cm, outp, n, levels, vk, sn, log, graded_n=gn, graded_band_m=band)
         models[tname], info[tname] = m, i
         rows += r
-    det = detumble(models, rows, hours, log, bem_truth=not quick and "box-and-panel" in targets)
-    sep = separation(models, rows, hours, r_stars if not quick else r_stars[:2], log)
+    det = detumble(models, rows, hours, log, bem_truth=not quick and "box-and-panel" in targets, workers=workers)
+    sep = separation(models, rows, hours, r_stars if not quick else r_stars[:2], log, workers=workers)
 
     def write_csv(name: str, table: list[dict]) -> Path:
         keys = list(dict.fromkeys(k for row in table for k in row))
