@@ -17,8 +17,8 @@ options follow the model name: ``"tabulated:box-and-panel-gsmsm-400;n_face=32;r_
 
 ``"tabulated:bem"`` selects the boundary-element truth of the scenario's target
 (:mod:`touchless.fields.table`; needs the ``fields`` extra): the field-fitted MSM table plus
-the boundary-element correction on a coarse grid (``"tabulated:bem;coarse=12x6"``), built once
-in about 40 minutes on two cores, resumable, and cached like the others.
+the boundary-element correction on a coarse grid (``"tabulated:bem;coarse=8x6"``), built once
+in about 18 minutes on two cores, resumable, and cached like the others.
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ def parse_spec(value: str) -> tuple[str, dict[str, Any]]:
             try:
                 nf, nr = (int(x) for x in text.lower().split("x"))
             except ValueError:
-                raise ValueError(f"{value!r}: coarse = {text!r}: expected <n_face>x<n_radial>, e.g. 12x6") from None
+                raise ValueError(f"{value!r}: coarse = {text!r}: expected <n_face>x<n_radial>, e.g. 8x6") from None
             grid["coarse"] = (nf, nr)
             continue
         if not eq or key not in _GRID_TYPES:

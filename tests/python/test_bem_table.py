@@ -177,5 +177,7 @@ def test_bad_bem_specs_name_the_field(fake_field):
         touchless.scenario("fig8", truth_model="tabulated:bem;coarse=12by6")
     with pytest.raises(ValueError, match=r"table.r_min_m = 11.0: inside contact"):
         touchless.scenario("fig8", truth_model="tabulated:bem;r_min_m=11")
+    with pytest.raises(ValueError, match="coarse = 2x3: the correction's grid needs n_face in 4..256"):
+        touchless.scenario("fig8", truth_model="tabulated:bem;coarse=2x3")
     with pytest.raises(ValueError, match="option 'coarse=4x3'"):  # coarse is the BEM table's only
         touchless.scenario("fig8", truth_model="tabulated:table3-3;coarse=4x3")

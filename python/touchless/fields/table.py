@@ -10,7 +10,7 @@ direct table would take a day on two cores. The field is instead written as
 with MSM the field-fitted model closest to the field (the target's ``gsmsm-400`` with the
 32-sphere servicer). The first term is the MSM table at full resolution (cheap, cached); the
 second is the model's error, small (tenths of a percent) and smooth, sampled by boundary
-elements on a coarse grid of the same domain (default 4 x 3: 1,176 nodes) and interpolated
+elements on a coarse grid of the same domain (default 4 x 6: 2,058 nodes) and interpolated
 to the fine grid's nodes (``_core.compose_table``). Every coarse node is the Richardson
 extrapolation of three target meshes (0.56, 0.4, 0.28 m), as the fidelity study's data.
 
@@ -49,7 +49,7 @@ LEVELS_M = (0.56, 0.4, 0.28)
 #: [m] the servicer sphere's mesh (calibrated; 0.56 against 0.4 m changes |F| by 5e-6).
 SERVICER_EDGE_M = 0.56
 #: (n_face, n_radial) of the boundary-element correction's grid.
-DEFAULT_COARSE = (4, 3)
+DEFAULT_COARSE = (4, 6)
 #: The MSM model under the correction, per target, with the 32-sphere polarisable servicer.
 BASE_MODELS = {"box-and-panel": "box-and-panel-gsmsm-400", "cylinder": "cylinder-gsmsm-400"}
 BASE_SERVICER_SPHERES = 32
@@ -200,10 +200,9 @@ def _solve_chunks(label: str, parts: Path, prefix: str, P: np.ndarray, job: tupl
             return
         last = now
         rate = (done - kept) / max(now - t0, 1e-9)
-        eta = (n - done) / rate if rate > 0 else float("nan")
+        eta = f", about {(n - done) / rate:.0f} s to go" if rate > 0 and done < n else ""
         print(f"\r{label}: {done:,} / {n:,} positions ({100 * done / max(n, 1):.0f} %, {kept:,} kept from an "
-              f"earlier build), {now - t0:.0f} s, about {eta:.0f} s to go", end="\n" if final else "",
-              file=sys.stderr, flush=True)
+              f"earlier build), {now - t0:.0f} s{eta}", end="\n" if final else "", file=sys.stderr, flush=True)
 
     if todo:
         import multiprocessing  # noqa: PLC0415
@@ -271,7 +270,7 @@ def _contact_m(target: str, cm: np.ndarray, servicer_radius_m: float) -> float:
 
 
 def build(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, coarse: Sequence[int] | None = None,
-          workers: int = 2, heldout: int = 100, progress: bool = True, parts: Path | None = None,
+          workers: int = 2, heldout: int = 200, progress: bool = True, parts: Path | None = None,
           levels_m: Sequence[float] | None = None, servicer_edge_m: float | None = None,
           report: dict | None = None) -> _core.Table:
     """Builds the boundary-element table of the scenario's target (not cached: see
@@ -282,6 +281,8 @@ def build(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, co
     g = tables._grid(grid)
     coarse, levels_m, servicer_edge_m = _defaults(coarse, levels_m, servicer_edge_m)
     nf, nr = coarse
+    if not (4 <= nf <= 256 and 3 <= nr <= 1024):
+        raise ValueError(f"coarse = {nf}x{nr}: the correction's grid needs n_face in 4..256 and n_radial in 3..1024")
     target = _target_name(scenario)
     if target not in BASE_MODELS:
         raise ValueError(f"target = {target!r}: no boundary-element geometry (known: {', '.join(BASE_MODELS)})")
@@ -333,7 +334,7 @@ def build(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, co
 
 
 def ensure(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, coarse: Sequence[int] | None = None,
-           workers: int = 2, progress: bool = True, heldout: int = 100) -> Path:
+           workers: int = 2, progress: bool = True, heldout: int = 200) -> Path:
     """The cached boundary-element table of the scenario's target with this grid: found, or
     built (resuming from kept chunks) and saved, with its report beside it (``<key>.json``)."""
     import shutil  # noqa: PLC0415
