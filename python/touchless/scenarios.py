@@ -78,12 +78,21 @@ def _merged(base: Scenario, overrides: Mapping[str, Any], base_dir: Path | None 
         d[key] = value
     if tabulated is not None:  # issue 20: the table of this truth, servicer, k_c and CM
         spec, model, grid = tabulated
-        ensure = tables.ensure_bem_table if model == tables.BEM else tables.ensure_table
+        ensure = _ensure_bem_table if model == tables.BEM else tables.ensure_table
         try:
             d["truth_table"] = str(ensure(Scenario.from_dict({**d, "truth_table": ""}), grid))
         except ValueError as e:
             raise ValueError(f"truth_model = {spec!r}: {e}") from None
     return d
+
+
+def _ensure_bem_table(s: Scenario, grid: Mapping[str, Any]) -> Any:
+    """touchless.fields.table.ensure, or a ValueError when the fields extra is missing."""
+    try:
+        from .fields import table as bem_table  # noqa: PLC0415 (needs the fields extra)
+    except ImportError as e:
+        raise ValueError(f"the boundary-element table needs the 'fields' extra (bempp-cl): {e}") from None
+    return bem_table.ensure(s, grid)
 
 
 def scenario(name: str | Scenario | None = None, /, **overrides: Any) -> Scenario:

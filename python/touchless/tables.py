@@ -16,7 +16,7 @@ builds the table on first use (parallel, with progress) and sets ``truth_table``
 options follow the model name: ``"tabulated:box-and-panel-gsmsm-400;n_face=32;r_min_m=14"``.
 
 ``"tabulated:bem"`` selects the boundary-element truth of the scenario's target
-(:mod:`touchless.fields.table`; needs the ``fields`` extra): the field-fitted MSM table plus
+(:func:`touchless.fields.table.ensure`; needs the ``fields`` extra): the field-fitted MSM table plus
 the boundary-element correction on a coarse grid (``"tabulated:bem;coarse=8x6"``), built once
 in about 18 minutes on two cores, resumable, and cached like the others.
 """
@@ -34,8 +34,7 @@ from typing import Any
 
 from . import _core
 
-__all__ = ["BEM", "DEFAULT_GRID", "PREFIX", "build", "cache_dir", "ensure_bem_table", "ensure_table", "load",
-           "parse_spec", "table_path"]
+__all__ = ["BEM", "DEFAULT_GRID", "PREFIX", "build", "cache_dir", "ensure_table", "load", "parse_spec", "table_path"]
 
 #: Prefix of a tabulated truth_model value.
 PREFIX = "tabulated:"
@@ -169,20 +168,6 @@ def ensure_table(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None
             return path
         build(s, g, threads=threads, progress=progress).save(str(path))
     return path
-
-
-def ensure_bem_table(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, workers: int = 2,
-                     progress: bool = True) -> Path:
-    """The cached boundary-element table of the scenario's target (touchless.fields.table):
-    found, or built and saved. ``grid`` may carry ``coarse`` = (n_face, n_radial)."""
-    g = dict(grid or {})
-    coarse = g.pop("coarse", None)
-    try:
-        from .fields import table as bem_table  # noqa: PLC0415 (needs the fields extra)
-    except ImportError as e:
-        raise ValueError(f"the boundary-element table needs the 'fields' extra (bempp-cl): {e}") from None
-    kw = {} if coarse is None else {"coarse": coarse}
-    return bem_table.ensure(_direct(scenario), _grid(g), workers=workers, progress=progress, **kw)
 
 
 def load(path: str | os.PathLike[str]) -> _core.Table:

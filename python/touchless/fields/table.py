@@ -336,13 +336,16 @@ def build(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, co
 def ensure(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, coarse: Sequence[int] | None = None,
            workers: int = 2, progress: bool = True, heldout: int = 200) -> Path:
     """The cached boundary-element table of the scenario's target with this grid: found, or
-    built (resuming from kept chunks) and saved, with its report beside it (``<key>.json``)."""
+    built (resuming from kept chunks) and saved, with its report beside it (``<key>.json``).
+    ``grid`` may carry ``coarse`` = (n_face, n_radial), as a "tabulated:bem;coarse=8x6" spec."""
     import shutil  # noqa: PLC0415
 
     from .. import tables  # noqa: PLC0415
     from ..sweep.table import atomic_write  # noqa: PLC0415
 
-    g = tables._grid(grid)
+    g = dict(grid or {})
+    coarse = g.pop("coarse", coarse)
+    g = tables._grid(g)
     src = source(scenario, g, coarse)
     key = _core.source_table_key(scenario, src, **g)
     path = tables.cache_dir() / f"{key}{tables.SUFFIX}"
