@@ -2,7 +2,10 @@
 // load, evaluate and check tables; touchless.tables is the Python layer (cache, progress).
 #include <pybind11/functional.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
+#include <utility>
 #include <memory>
 
 #include "bindings.hpp"
@@ -27,15 +30,16 @@ TableGrid make_grid(double r_min_m, double r_max_m, int n_face, int n_radial) {
   return g;
 }
 
+// The record's real-valued fields by name: one list for both directions of the conversion.
+constexpr std::pair<const char*, double TableAccuracy::*> kAccuracyFields[] = {
+    {"phi_S_V", &TableAccuracy::phi_S_V},         {"phi_T_V", &TableAccuracy::phi_T_V},
+    {"F_rel_max", &TableAccuracy::F_rel_max},     {"L_rel_max", &TableAccuracy::L_rel_max},
+    {"L_ST_rel_max", &TableAccuracy::L_ST_rel_max}, {"C_rel_max", &TableAccuracy::C_rel_max}};
+
 py::dict accuracy_dict(const TableAccuracy& a) {
   py::dict d;
   d["n_points"] = a.n_points;
-  d["phi_S_V"] = a.phi_S_V;
-  d["phi_T_V"] = a.phi_T_V;
-  d["F_rel_max"] = a.F_rel_max;
-  d["L_rel_max"] = a.L_rel_max;
-  d["L_ST_rel_max"] = a.L_ST_rel_max;
-  d["C_rel_max"] = a.C_rel_max;
+  for (const auto& [name, field] : kAccuracyFields) d[name] = a.*field;
   return d;
 }
 
@@ -53,14 +57,16 @@ TableAccuracy accuracy_from(const py::dict& d) {
   TableAccuracy a;
   for (auto item : d) {
     const std::string k = py::str(item.first);
-    if (k == "n_points") a.n_points = item.second.cast<long>();
-    else if (k == "phi_S_V") a.phi_S_V = item.second.cast<double>();
-    else if (k == "phi_T_V") a.phi_T_V = item.second.cast<double>();
-    else if (k == "F_rel_max") a.F_rel_max = item.second.cast<double>();
-    else if (k == "L_rel_max") a.L_rel_max = item.second.cast<double>();
-    else if (k == "L_ST_rel_max") a.L_ST_rel_max = item.second.cast<double>();
-    else if (k == "C_rel_max") a.C_rel_max = item.second.cast<double>();
-    else throw InvalidInput("accuracy", k, "unknown key; known: n_points, phi_S_V, phi_T_V, F_rel_max, L_rel_max, L_ST_rel_max, C_rel_max");
+    if (k == "n_points") {
+      a.n_points = item.second.cast<long>();
+      continue;
+    }
+    const auto* f = std::find_if(std::begin(kAccuracyFields), std::end(kAccuracyFields),
+                                 [&](const auto& e) { return k == e.first; });
+    if (f == std::end(kAccuracyFields))
+      throw InvalidInput("accuracy", k,
+                         "unknown key; known: n_points, phi_S_V, phi_T_V, F_rel_max, L_rel_max, L_ST_rel_max, C_rel_max");
+    a.*(f->second) = item.second.cast<double>();
   }
   return a;
 }

@@ -42,7 +42,7 @@ from .. import _core
 from .bem import K_COULOMB
 
 __all__ = ["BASE_MODELS", "DEFAULT_COARSE", "LEVELS_M", "SERVICER_EDGE_M", "bem_coefficients", "build",
-           "ensure", "heldout_errors", "source"]
+           "conductor", "ensure", "heldout_errors", "source"]
 
 #: [m] target meshes of every coarse node, coarse to fine, extrapolated to zero element size.
 LEVELS_M = (0.56, 0.4, 0.28)
@@ -67,7 +67,8 @@ def _target_name(scenario: _core.Scenario) -> str:
     return str(scenario.to_dict()["target"])
 
 
-def _conductor(name: str):
+def conductor(name: str):
+    """The boundary-element geometry of a scenario target (also the fidelity study's)."""
     from . import box_and_panel, cylinder  # noqa: PLC0415
 
     if name == "box-and-panel":
@@ -109,7 +110,7 @@ def _responses(target: str, radius: float, k_c: float, levels: tuple, h_s: float
 
     key = (target, radius, k_c, levels, h_s, about)
     if key not in _RESPONSES:
-        cond = _conductor(target)
+        cond = conductor(target)
         _RESPONSES.clear()
         _RESPONSES[key] = [TargetResponse(cond, radius, h, about_B_m=about, k_c=k_c, servicer_edge_length_m=h_s)
                            for h in levels]
@@ -267,7 +268,7 @@ def heldout_errors(table: _core.Table, reference: np.ndarray, P: np.ndarray, phi
 
 def _contact_m(target: str, cm: np.ndarray, servicer_radius_m: float) -> float:
     """[m] The target's farthest surface point from the CM plus the servicer radius."""
-    v = _conductor(target).mesh(0.5).vertices
+    v = conductor(target).mesh(0.5).vertices
     return float(np.linalg.norm(v - cm, axis=1).max() + servicer_radius_m)
 
 

@@ -38,18 +38,15 @@ SERVICER_SPHERES = 32
 
 
 def _targets(names: Sequence[str]) -> dict[str, tuple[Any, np.ndarray]]:
-    from ..fields import box_and_panel, cylinder
+    from ..fields.table import conductor
 
-    known = {
-        "box-and-panel": lambda: (box_and_panel(), np.array(CM_BUS_B_M)),
-        # The rocket body of the cylinder preset: 3 m diameter, 9 m long, O at its centre = CM.
-        "cylinder": lambda: (cylinder(1.5, 9.0, name="cylinder"), np.zeros(3)),
-    }
+    # The CMs: eq (5) for the box-and-panel; the cylinder's O is its centre = CM.
+    cms = {"box-and-panel": np.array(CM_BUS_B_M), "cylinder": np.zeros(3)}
     out = {}
     for n in names:
-        if n not in known:
-            raise ValueError(f"targets: unknown target {n!r} (known: {', '.join(known)})")
-        out[n] = known[n]()
+        if n not in cms:
+            raise ValueError(f"targets: unknown target {n!r} (known: {', '.join(cms)})")
+        out[n] = (conductor(n), cms[n])
     return out
 
 
