@@ -126,10 +126,38 @@ TabulatedInteraction::TabulatedInteraction(std::shared_ptr<const TableData> tabl
   // r_min came out 1 ulp short); beyond 1e-12 relative the position is refused.
   r_min2_ = g.r_min_m * g.r_min_m * (1 - 2e-12);
   r_max2_ = g.r_max_m * g.r_max_m * (1 + 2e-12);
+  f_ = table_->float_values.get(table_->values);
 }
 
 namespace {
-// The 64-node stencil sum, the cost of an evaluation. Plain loops over the 24 channels so that
+// Per channel, the largest |value| must be 0 or within float's range with margin (the
+// coefficients are ~1e-12 N/V^2 and ~1e-10 F; 0 for an empty channel and the padding): the
+// channel and its largest |value| when one is not, else -1.
+std::pair<int, double> float_range_fault(const std::vector<double>& values) {
+  double big[kTableStride] = {};
+  for (std::size_t i = 0; i + kTableStride <= values.size(); i += kTableStride)
+    for (int c = 0; c < kTableStride; ++c) big[c] = std::max(big[c], std::abs(values[i + c]));
+  for (int c = 0; c < kTableStride; ++c)
+    if (big[c] != 0 && !(big[c] >= 1e-30 && big[c] <= 1e30)) return {c, big[c]};
+  return {-1, 0.0};
+}
+constexpr const char* kFloatRange =
+    "the largest |value| of a channel must be 0 or in [1e-30, 1e30]: the evaluation reads the table in single "
+    "precision";
+}  // namespace
+
+std::shared_ptr<const std::vector<float>> TableFloatValues::get(const std::vector<double>& values) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (f_) return f_;
+  const auto [channel, big] = float_range_fault(values);
+  if (channel >= 0) detail::fail("table.values[channel " + std::to_string(channel) + "]", big, kFloatRange);
+  f_ = std::make_shared<const std::vector<float>>(values.begin(), values.end());
+  return f_;
+}
+
+namespace {
+// The 64-node stencil sum, the cost of an evaluation, in single precision (tabulated.hpp).
+// Plain loops over the 24 channels so that
 // the compiler vectorises them; on x86-64 a second, AVX2 version is chosen at load time (GCC
 // function multiversioning: the portable wheel keeps SSE2 and still uses AVX2 where there is
 // one). The arithmetic and its order are the same in both (no FMA contraction in ISO C++
@@ -137,17 +165,17 @@ namespace {
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void accumulate_stencil(const double* base, long step_a, long step_b, const double* wa, const double* wb,
-                        const double* wr, double* acc) {
-  for (int c = 0; c < kTableStride; ++c) acc[c] = 0.0;
+void accumulate_stencil(const float* base, long step_a, long step_b, const float* wa, const float* wb,
+                        const float* wr, float* acc) {
+  for (int c = 0; c < kTableStride; ++c) acc[c] = 0.0f;
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
       // The radial stencil first (one contiguous run of 4 nodes), then the angular weight.
-      const double* p = base + i * step_a + j * step_b;
-      const double w = wa[i] * wb[j];
+      const float* p = base + i * step_a + j * step_b;
+      const float w = wa[i] * wb[j];
       for (int c = 0; c < kTableStride; ++c) {
-        const double col = wr[0] * p[c] + wr[1] * p[c + kTableStride] + wr[2] * p[c + 2 * kTableStride] +
-                           wr[3] * p[c + 3 * kTableStride];
+        const float col = wr[0] * p[c] + wr[1] * p[c + kTableStride] + wr[2] * p[c + 2 * kTableStride] +
+                          wr[3] * p[c + 3 * kTableStride];
         acc[c] += w * col;
       }
     }
@@ -179,14 +207,18 @@ void TabulatedInteraction::coefficients(const Eigen::Vector3d& r, double* out) c
   lagrange4(ta - ia + 1, wa);
   lagrange4(tb - ib + 1, wb);
   lagrange4(tr - ir, wr);
-  double acc[kTableStride];
-  const double* v = t.values.data();
+  float fa[4], fb[4], fr[4], acc[kTableStride];
+  for (int k = 0; k < 4; ++k) {
+    fa[k] = float(wa[k]);
+    fb[k] = float(wb[k]);
+    fr[k] = float(wr[k]);
+  }
   const long step_b = long(g.nr()) * kTableStride, step_a = long(g.na()) * step_b;
-  accumulate_stencil(v + t.index(face, ia, ib, ir), step_a, step_b, wa, wb, wr, acc);
+  accumulate_stencil(f_->data() + t.index(face, ia, ib, ir), step_a, step_b, fa, fb, fr, acc);
   const double s2 = u * u;
-  for (int k = 0; k < 18; ++k) out[k] = acc[k] * s2;
+  for (int k = 0; k < 18; ++k) out[k] = double(acc[k]) * s2;
   out[TableChannel::C_SS] = acc[TableChannel::C_SS];
-  out[TableChannel::C_ST] = acc[TableChannel::C_ST] * u;
+  out[TableChannel::C_ST] = double(acc[TableChannel::C_ST]) * u;
   out[TableChannel::C_TT] = acc[TableChannel::C_TT];
 }
 
@@ -684,6 +716,10 @@ TableData parse_table(const std::string& bytes, const std::string& path) {
   // Coefficients are ~1e-10 F and ~1e-12 N/V^2; far larger ones would overflow the result.
   for (double v : t.values)
     if (!(std::abs(v) <= 1e30)) r.fault("corrupted: a node value that is not finite or beyond 1e30");
+  const auto [channel, big] = float_range_fault(t.values);
+  if (channel >= 0)
+    r.fault("corrupted: channel " + std::to_string(channel) + " has largest |value| " + detail::to_str(big) + "; " +
+            kFloatRange);
   return t;
 }
 

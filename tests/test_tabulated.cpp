@@ -99,14 +99,15 @@ TEST_CASE("A table reproduces its nodes and converges at fourth order on held-ou
   const auto coarse = make_table(table3(), one_sphere(), grid(6, 6));
   const auto fine = make_table(table3(), one_sphere(), grid(12, 12));
   const CoefficientFn f = msm_sampler(table3(), one_sphere(), kCoulomb)();
-  // At a node the interpolant is the sample (the Lagrange weights are 1 and 0 there).
+  // At a node the interpolant is the sample (the Lagrange weights are 1 and 0 there), rounded
+  // to single precision (2^-24 relative): the evaluation reads the float copy.
   const TabulatedInteraction ti(fine);
   for (const auto& [face, ia, ib, ir] : {std::array<int, 4>{0, 5, 7, 3}, {3, 1, 12, 9}, {5, 13, 2, 6}}) {
     const Eigen::Vector3d p = fine->node_position(face, ia, ib, ir);
     double c[kTableStride], ref[kTableStride];
     ti.coefficients(p, c);
     f(p, ref);
-    for (int k = 0; k < kTableChannels; ++k) CHECK(c[k] == Approx(ref[k]).epsilon(1e-9).margin(1e-30));
+    for (int k = 0; k < kTableChannels; ++k) CHECK(std::abs(c[k] - ref[k]) <= 0x1p-24 * std::abs(ref[k]) * (1 + 1e-9));
   }
   const TableAccuracy a = measure_accuracy(TabulatedInteraction(coarse), f, 400, 7, 20e3, -20e3);
   const TableAccuracy b = measure_accuracy(TabulatedInteraction(fine), f, 400, 7, 20e3, -20e3);
@@ -208,6 +209,34 @@ TEST_CASE("Table files: round trip, and truncated, corrupted or other-version fi
   CHECK(fault(bytes + "x").find("trailing bytes") != std::string::npos);
   std::filesystem::remove(path);
   CHECK(message_of<InvalidInput>([&] { load_table(path); }).find("cannot open") != std::string::npos);
+}
+
+TEST_CASE("The evaluation's single-precision copy: shared, not copied with the table, and range-checked",
+          "[tabulated]") {
+  const auto t = make_table(table3(), one_sphere(), grid(4, 3));
+  const TabulatedInteraction a(t), b(t);
+  // One float copy per table, whatever the number of interactions on it.
+  CHECK(t->float_values.get(t->values) == t->float_values.get(t->values));
+  const Eigen::Vector3d p(5.0, -14.0, 9.0);
+  double ca[kTableStride], cb[kTableStride];
+  a.coefficients(p, ca);
+  b.coefficients(p, cb);
+  for (int k = 0; k < kTableChannels; ++k) CHECK(ca[k] == cb[k]);
+  // A copy starts without the float copy: its changed values are the ones evaluated.
+  auto doubled = std::make_shared<TableData>(*t);
+  for (double& v : doubled->values) v *= 2.0;
+  double cd[kTableStride];
+  TabulatedInteraction(doubled).coefficients(p, cd);
+  for (int k = 0; k < kTableChannels; ++k) CHECK(cd[k] == 2.0 * ca[k]);  // exact: scaling by 2 commutes with rounding
+  // A channel single precision would lose is refused, naming it; in a file, as a fault.
+  auto tiny = std::make_shared<TableData>(*t);
+  for (std::size_t i = TableChannel::L_TT; i < tiny->values.size(); i += kTableStride) tiny->values[i] *= 1e-30;
+  CHECK(message_of<InvalidInput>([&] { TabulatedInteraction x(tiny); }).find("table.values[channel 15]") == 0);
+  const std::string path = temp_path("tiny.tltab");
+  save_table(*tiny, path);
+  CHECK(message_of<InvalidInput>([&] { load_table(path); }).find(path + ": corrupted: channel 15") !=
+        std::string::npos);
+  std::filesystem::remove(path);
 }
 
 namespace {

@@ -5,6 +5,9 @@
 // and the capacitance matrix C(p) depend only on the servicer centre p [m] (from the target
 // CM, in B). These 21 smooth functions (9 + 9 vector components, C_SS, C_ST, C_TT) are
 // sampled once on a shell r_min <= |p| <= r_max and interpolated.
+// The samples are kept in double (files, composition); the evaluation interpolates a
+// single-precision copy: its rounding (6e-8 relative) is far below the interpolation error
+// (1e-4..1e-6, docs/fields.md), and it halves the memory the stencil reads.
 //
 // Representation: direction on an equiangular cubed sphere (6 faces, n_face cells along an
 // edge, one ghost node beyond every face edge so that every stencil stays on one face),
@@ -24,6 +27,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -70,6 +74,25 @@ struct TableAccuracy {
   double C_rel_max = 0;      //!< max |C_tab - C|_ij / max |C|_ij
 };
 
+//! The node values in single precision: the copy the evaluation reads (half the memory
+//! traffic of doubles; docs/fields.md "Speed and memory"). Built once, on first use, and shared
+//! by every interaction on the table. A copy of a TableData starts without it, so a copy whose
+//! values are then changed never evaluates stale values.
+class TableFloatValues {
+ public:
+  TableFloatValues() = default;
+  TableFloatValues(const TableFloatValues&) {}
+  TableFloatValues& operator=(const TableFloatValues&) { return *this; }
+  //! The float copy of `values` (built under a lock on first call). InvalidInput naming the
+  //! channel when a channel's largest |value| is outside [1e-30, 1e30] (and not 0): single
+  //! precision would lose it.
+  std::shared_ptr<const std::vector<float>> get(const std::vector<double>& values) const;
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::shared_ptr<const std::vector<float>> f_;
+};
+
 //! The stored table: grid, key, provenance, the node values.
 struct TableData {
   std::uint64_t key = 0;           //!< hash of everything that defines the table (table_key)
@@ -85,6 +108,9 @@ struct TableData {
   TableAccuracy accuracy;
   std::vector<double> values;      //!< nodes() * kTableStride, node order (face, a, b, radial)
   std::string path;                //!< file it was loaded from (for messages); empty: in memory
+  //! The evaluation's single-precision copy of `values` (do not change `values` once an
+  //! interaction uses the table).
+  TableFloatValues float_values;
   long index(int face, int ia, int ib, int ir) const {
     return (((long(face) * grid.na() + ia) * grid.na() + ib) * grid.nr() + ir) * kTableStride;
   }
@@ -134,6 +160,7 @@ class TabulatedInteraction {
 
  private:
   std::shared_ptr<const TableData> table_;
+  std::shared_ptr<const std::vector<float>> f_;  // table_->float_values
   double h_ = 1, inv_h_ = 1, u_min_ = 1, inv_k_ = 1, r_min2_ = 0, r_max2_ = 0;
 };
 
