@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "touchless/msm.hpp"
+#include "touchless/tabulated.hpp"
 
 namespace touchless::bench {
 
@@ -177,6 +178,89 @@ class TotalsOnlyMsm3 {
   Eigen::Matrix3d rho_, M_;
   Eigen::Vector3d R_T_, w_;
   double R_S_, inv_k_, rcond_min_;
+};
+
+//! The tabulated interaction's evaluation on the double node values (TableData::values), as
+//! the engine did before it read a single-precision copy: the same face, stencil and weights
+//! (tabulated.cpp), double throughout. For BM_Tabulated_f64.
+// The engine's stencil sum in double, compiled twice like the engine's (AVX2 and portable).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void double_stencil(const double* base, long step_a, long step_b, const double* wa, const double* wb,
+                           const double* wr, double* acc) {
+  for (int k = 0; k < kTableStride; ++k) acc[k] = 0.0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const double* p = base + i * step_a + j * step_b;
+      const double w = wa[i] * wb[j];
+      for (int k = 0; k < kTableStride; ++k)
+        acc[k] += w * (wr[0] * p[k] + wr[1] * p[k + kTableStride] + wr[2] * p[k + 2 * kTableStride] +
+                       wr[3] * p[k + 3 * kTableStride]);
+    }
+}
+
+class DoubleTable {
+ public:
+  using Result = TabulatedResult;
+  explicit DoubleTable(std::shared_ptr<const TableData> t) : t_(std::move(t)) {}
+  void evaluate(const Eigen::Vector3d& r, double phi_S, double phi_T, Result& out) const {
+    double c[kTableStride];
+    coefficients(r, c);
+    using V = Eigen::Map<const Eigen::Vector3d>;
+    out.F_SS_B = V(c + TableChannel::F_SS);
+    out.F_ST_B = V(c + TableChannel::F_ST);
+    out.F_TT_B = V(c + TableChannel::F_TT);
+    out.L_SS_B = V(c + TableChannel::L_SS);
+    out.L_ST_B = V(c + TableChannel::L_ST);
+    out.L_TT_B = V(c + TableChannel::L_TT);
+    out.C_F << c[TableChannel::C_SS], c[TableChannel::C_ST], c[TableChannel::C_ST], c[TableChannel::C_TT];
+    out.q_S[0] = c[TableChannel::C_SS] * phi_S + c[TableChannel::C_ST] * phi_T;
+    out.q_T[0] = c[TableChannel::C_ST] * phi_S + c[TableChannel::C_TT] * phi_T;
+    out.F_T_B = out.force_target(phi_S, phi_T);
+    out.L_T_B = out.torque(phi_S, phi_T);
+    out.F_S_B = -out.F_T_B;
+  }
+  void coefficients(const Eigen::Vector3d& r, double* out) const {
+    const TableData& t = *t_;
+    const TableGrid& g = t.grid;
+    const double r2 = r.squaredNorm();
+    if (!(r2 >= g.r_min_m * g.r_min_m && r2 <= g.r_max_m * g.r_max_m))
+      throw InvalidInput("r_ST_B", detail::to_str(r.transpose()), "outside the table");
+    constexpr double kQuarterPi = 0.78539816339744831, kHalfPi = 1.5707963267948966;
+    const double inv_h = g.n_face / kHalfPi, u_min = g.r_min_m / g.r_max_m, inv_k = g.n_radial / (1.0 - u_min);
+    const Eigen::Vector3d a = r.cwiseAbs();
+    int ax = 0;
+    if (a[1] > a[ax]) ax = 1;
+    if (a[2] > a[ax]) ax = 2;
+    const int face = 2 * ax + (r[ax] < 0 ? 1 : 0), b = (ax + 1) % 3, c = (ax + 2) % 3;
+    const double inv = 1.0 / a[ax], u = g.r_min_m / std::sqrt(r2);
+    const double ta = (std::atan(r[b] * inv) + kQuarterPi) * inv_h, tb = (std::atan(r[c] * inv) + kQuarterPi) * inv_h;
+    const int ia = std::min(std::max(int(ta), 0), g.n_face - 1), ib = std::min(std::max(int(tb), 0), g.n_face - 1);
+    const double tr = (u - u_min) * inv_k;
+    const int ir = std::min(std::max(std::min(std::max(int(tr), 0), g.n_radial - 1) - 1, 0), g.n_radial - 3);
+    double wa[4], wb[4], wr[4];
+    lagrange4(ta - ia + 1, wa);
+    lagrange4(tb - ib + 1, wb);
+    lagrange4(tr - ir, wr);
+    const long step_b = long(g.nr()) * kTableStride, step_a = long(g.na()) * step_b;
+    double acc[kTableStride];
+    double_stencil(t.values.data() + t.index(face, ia, ib, ir), step_a, step_b, wa, wb, wr, acc);
+    for (int k = 0; k < 18; ++k) out[k] = acc[k] * u * u;
+    out[TableChannel::C_SS] = acc[TableChannel::C_SS];
+    out[TableChannel::C_ST] = acc[TableChannel::C_ST] * u;
+    out[TableChannel::C_TT] = acc[TableChannel::C_TT];
+  }
+
+ private:
+  static void lagrange4(double t, double* w) {
+    const double t1 = t - 1, t2 = t - 2, t3 = t - 3;
+    w[0] = -t1 * t2 * t3 * (1.0 / 6.0);
+    w[1] = t * t2 * t3 * 0.5;
+    w[2] = -t * t1 * t3 * 0.5;
+    w[3] = t * t1 * t2 * (1.0 / 6.0);
+  }
+  std::shared_ptr<const TableData> t_;
 };
 
 }  // namespace touchless::bench

@@ -12,10 +12,11 @@
 //  d. BM_Msm3_TotalsOnly: charges, F and L without the decomposition (what the reference
 //     simulator's update computes), the floor of the Schur path (bench_baselines.hpp).
 //  e. BM_Tabulated: one evaluation of a tabulated interaction (tabulated.hpp: all 21
-//     coefficients, force, torque, charges) at the default grid (24 x 24 per face, 24 radial,
-//     12.5-40 m); its cost depends on the grid, not on the model it was built from, so the
-//     table is built here from Table 3's 3-sphere model. *_scattered: random positions over
-//     the whole shell (every evaluation in other cache lines).
+//     coefficients, force, torque, charges) at the default grid (48 cells per face edge, 24
+//     radial, 12.5-40 m); its cost depends on the grid, not on the model it was built from, so
+//     the table is built here from Table 3's 3-sphere model. *_f64: the same evaluation on the
+//     double node values (bench_baselines.hpp DoubleTable; the engine reads a float copy).
+//     *_scattered: random positions over the whole shell (every evaluation in other cache lines).
 // Every iteration takes the next position of a 64-entry ring at 17.5 m (bench_common.hpp).
 // Before running, main() checks that every variant agrees with the engine.
 #include <benchmark/benchmark.h>
@@ -37,6 +38,8 @@ namespace touchless::bench {
 void register_inline_benchmarks();
 bool check_inline(const MsmInteraction<3>& engine);
 }  // namespace touchless::bench
+
+std::shared_ptr<const TableData> bench_table();  // e: the benchmark's table (below)
 
 namespace {
 
@@ -151,6 +154,19 @@ bool check_all() {
                                       std::abs(o.q_S - ref.q_S[0]) / std::abs(ref.q_S[0])}), 1e-12);
   }
   ok = check_inline(engine) && ok;
+  {  // the single-precision evaluation against the double one: float rounding only
+    const TabulatedInteraction ti(bench_table());
+    const DoubleTable dt(bench_table());
+    for (const auto& r : ring()) {
+      double a[kTableStride], b[kTableStride];
+      ti.coefficients(r, a);
+      dt.coefficients(r, b);
+      for (int k = 0; k < kTableChannels; ++k) {  // relative to the coefficient's 3-vector (or C entry)
+        const double scale = k < 18 ? Eigen::Map<const Eigen::Vector3d>(b + k / 3 * 3).norm() : std::abs(b[k]);
+        report("Tabulated vs f64", std::abs(a[k] - b[k]) / scale, 1e-6);
+      }
+    }
+  }
   for (int n : {1, 2, 3, 10, 30, 100}) {
     const MsmInteraction<Eigen::Dynamic> dyn(generated_target(n), servicer());
     const FullMsm<Eigen::Dynamic> fd(generated_target(n), servicer());
@@ -184,7 +200,8 @@ void BM_Tabulated(benchmark::State& state) {
   const TabulatedInteraction ti(bench_table());
   TabulatedResult res;
   evaluate_on_ring(state, ti, res);
-  state.counters["table_MB"] = double(ti.table().values.size() * 8) / 1e6;
+  state.counters["table_MB"] = double(ti.table().values.size() * 8) / 1e6;  // the doubles
+  state.counters["eval_MB"] = double(ti.table().values.size() * 4) / 1e6;   // the float copy read
 }
 
 void BM_Tabulated_scattered(benchmark::State& state) {
@@ -202,7 +219,13 @@ void BM_Tabulated_scattered(benchmark::State& state) {
     k = (k + 1) & 4095;
   }
 }
+void BM_Tabulated_f64(benchmark::State& state) {
+  const DoubleTable ti(bench_table());
+  TabulatedResult res;
+  evaluate_on_ring(state, ti, res);
+}
 BENCHMARK(BM_Tabulated);
+BENCHMARK(BM_Tabulated_f64);
 BENCHMARK(BM_Tabulated_scattered);
 
 // a

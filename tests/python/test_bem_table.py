@@ -77,13 +77,14 @@ def test_composed_table_is_the_field_at_shared_nodes_and_closer_than_its_base(fa
     assert "coarse=4x3" in t.source and "base=box-and-panel-gsmsm-400+32" in t.source
     assert t.key == _core.source_table_key(s, t.source, **GRID)
     # Coarse nodes inside the faces are nodes of the fine grid too (4 | 8 cells, 3 | 6 in u):
-    # there the table holds base value + (field - base) = the field, to rounding.
+    # there the table holds base value + (field - base) = the field, to rounding: 1e-9 in the
+    # stored doubles, then the evaluation's single precision (2^-24 of the value).
     Pc = _core.table_node_positions(GRID["r_min_m"], GRID["r_max_m"], *COARSE)
     na, nr = COARSE[0] + 3, COARSE[1] + 1
     idx = np.arange(Pc.shape[0]).reshape(6, na, na, nr)[:, 1:-1, 1:-1, :].ravel()
     field, _ = stand_in(None, Pc[idx], None, 2.0, s.k_c, None, None)
     dev = np.abs(t.coefficients(Pc[idx]) - field) / np.abs(field).max(axis=0)
-    assert dev.max() < 1e-9, dev.max(axis=0)
+    assert dev.max() < 2.0**-24 + 1e-9, dev.max(axis=0)
     # Elsewhere: the recorded held-out error is against the field and beats the base table's.
     assert rep["heldout"]["n_points"] == 60 and t.accuracy["n_points"] == 60
     assert t.accuracy["F_rel_max"] == pytest.approx(rep["heldout"]["F_rel_max"])
