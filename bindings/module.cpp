@@ -1,6 +1,7 @@
 // touchless._core: the C++ engine for Python. Registers every concept and the exception
 // translation (errors.hpp, simulator.hpp):
 //   touchless::InvalidInput    -> ValueError (attribute .field: the offending parameter)
+//   touchless::OutsideTable    -> touchless.TableDomainError(ValueError), .field
 //   touchless::SimulationError -> touchless.SimulationError(RuntimeError), .partial = Result
 //   touchless::NumericalError  -> RuntimeError
 #include <pybind11/gil_safe_call_once.h>
@@ -34,6 +35,16 @@ PYBIND11_MODULE(_core, m) {
         PyErr_NewExceptionWithDoc("touchless.SimulationError", kSimulationErrorDoc, PyExc_RuntimeError, nullptr));
   });
   m.attr("SimulationError") = simulation_error.get_stored();
+  PYBIND11_CONSTINIT static py::gil_safe_call_once_and_store<py::object> table_domain_error;
+  table_domain_error.call_once_and_store_result([]() {
+    return py::reinterpret_steal<py::object>(PyErr_NewExceptionWithDoc(
+        "touchless.TableDomainError",
+        "The servicer outside a tabulated truth's domain (a table never extrapolates): the run is\n"
+        "refused before it starts, naming the field (``field``). A ValueError. During a run the\n"
+        "same fault ends it as a SimulationError.",
+        PyExc_ValueError, nullptr));
+  });
+  m.attr("TableDomainError") = table_domain_error.get_stored();
 
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -45,6 +56,11 @@ PYBIND11_MODULE(_core, m) {
       PyErr_SetObject(cls.ptr(), exc.ptr());
     } catch (const touchless::NumericalError& e) {
       PyErr_SetString(PyExc_RuntimeError, e.what());
+    } catch (const touchless::OutsideTable& e) {
+      const py::object& cls = table_domain_error.get_stored();
+      py::object exc = cls(e.what());
+      exc.attr("field") = e.field();
+      PyErr_SetObject(cls.ptr(), exc.ptr());
     } catch (const touchless::InvalidInput& e) {
       py::object exc = py::reinterpret_borrow<py::object>(PyExc_ValueError)(e.what());
       exc.attr("field") = e.field();

@@ -45,7 +45,7 @@ inline void scale_out(double u, double* v) {
 
 [[noreturn]] [[gnu::cold]] [[gnu::noinline]] void throw_outside(const Eigen::Vector3d& r, const TableData& t) {
   detail::require_finite_vec("r_ST_B", r);
-  throw InvalidInput("r_ST_B", detail::to_str(r.transpose()),
+  throw OutsideTable("r_ST_B", detail::to_str(r.transpose()),
                      "servicer centre at |r| = " + detail::to_str(r.norm()) + " m is outside the table's domain [" +
                          detail::to_str(t.grid.r_min_m) + ", " + detail::to_str(t.grid.r_max_m) + "] m" +
                          (t.path.empty() ? std::string() : " (table " + t.path + ")") +

@@ -65,7 +65,7 @@ TableData build_scenario_table(const Scenario& s, const TableGrid& grid, int thr
 void check_table_domain(const Scenario& s, const TableData& t, const Vector6d& X_r) {
   const double lo = t.grid.r_min_m, hi = t.grid.r_max_m;
   const auto refuse = [&](const std::string& field, const std::string& value, double r) {
-    throw InvalidInput(field, value,
+    throw OutsideTable(field, value,
                        "the servicer would be at |r| = " + detail::to_str(r) + " m, outside the domain [" +
                            detail::to_str(lo) + ", " + detail::to_str(hi) + "] m of truth_table " + s.truth_table +
                            ": a table never extrapolates; build one with a wider domain");

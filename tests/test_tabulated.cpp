@@ -148,7 +148,7 @@ TEST_CASE("A table never extrapolates: positions outside the shell are refused, 
   const TabulatedInteraction ti(make_table(table3(), one_sphere(), grid(4, 3)));
   TabulatedResult r;
   for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 12.9, 0), Eigen::Vector3d(30, 30, 0), Eigen::Vector3d(0, 0, 0)}) {
-    const std::string m = message_of<InvalidInput>([&] { ti.evaluate(p, 1e4, -1e4, r); });
+    const std::string m = message_of<OutsideTable>([&] { ti.evaluate(p, 1e4, -1e4, r); });
     CHECK(m.find("r_ST_B = ") == 0);
     CHECK(m.find("outside the table's domain [13, 40] m") != std::string::npos);
   }
@@ -161,8 +161,8 @@ TEST_CASE("A table never extrapolates: positions outside the shell are refused, 
   // but not a nanometre beyond.
   ti.evaluate(Eigen::Vector3d(0, 13.0 * (1 - 1e-15), 0), 1e4, -1e4, r);
   ti.evaluate(Eigen::Vector3d(40.0 * (1 + 1e-15), 0, 0), 1e4, -1e4, r);
-  CHECK_THROWS_AS(ti.evaluate(Eigen::Vector3d(0, 13.0 - 1e-9, 0), 1e4, -1e4, r), InvalidInput);
-  CHECK_THROWS_AS(ti.evaluate(Eigen::Vector3d(0, 0, 40.0 + 1e-9), 1e4, -1e4, r), InvalidInput);
+  CHECK_THROWS_AS(ti.evaluate(Eigen::Vector3d(0, 13.0 - 1e-9, 0), 1e4, -1e4, r), OutsideTable);
+  CHECK_THROWS_AS(ti.evaluate(Eigen::Vector3d(0, 0, 40.0 + 1e-9), 1e4, -1e4, r), OutsideTable);
 }
 
 TEST_CASE("Bad domains and resolutions are refused, naming the field", "[tabulated]") {

@@ -20,6 +20,14 @@ class InvalidInput : public std::invalid_argument {
   std::string field_;
 };
 
+//! The servicer outside a tabulated truth's domain (tabulated.hpp: a table never
+//! extrapolates), refused before a run (check_table_domain) or at an evaluation. Maps to
+//! Python touchless.TableDomainError, a ValueError.
+class OutsideTable : public InvalidInput {
+ public:
+  using InvalidInput::InvalidInput;
+};
+
 //! A numerical failure during a run (integrator error, ill-conditioned MSM system).
 class NumericalError : public std::runtime_error {
  public:

@@ -147,8 +147,9 @@ def test_runs_outside_the_domain_are_refused_or_fail_naming_the_position():
     # Up front: the fixed offset is outside the 13-40 m shell.
     s = touchless.scenario("fig8", truth_model=SPEC, relative_motion="fixed-inertial", fixed_offset_N_m=(0, 45.0, 0),
                            hours=0.1)
-    with pytest.raises(ValueError, match=r"fixed_offset_N_m = .*outside the domain \[13, 40\] m"):
+    with pytest.raises(touchless.TableDomainError, match=r"fixed_offset_N_m = .*outside the domain \[13, 40\] m") as e:
         touchless.run(s, progress=False)
+    assert isinstance(e.value, ValueError) and e.value.field == "fixed_offset_N_m"
     # During the run: a transfer from 45 m (the reference orbit is inside) leaves at t = 0.
     s = touchless.scenario("fig8", truth_model=SPEC, r0_H_m=(0.0, 45.0, 0.0), hours=0.1)
     with pytest.raises((ValueError, touchless.SimulationError), match=r"r_ST_B = .*outside the table's domain"):

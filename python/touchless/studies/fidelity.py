@@ -247,7 +247,7 @@ def _run(preset: str, hours: float, truth: dict | str, control: dict, tabulated:
     history's numbers are kept). tabulated: the truth through its cached table
     (touchless.tables, docs/fields.md "Tabulated interactions"; built on first use). truth may
     also be a tabulated spec such as "tabulated:bem" (the boundary-element table)."""
-    from .. import SimulationError, _core, tables
+    from .. import SimulationError, TableDomainError, _core, tables
     from ..result import Result
     from ..scenarios import scenario
 
@@ -261,6 +261,8 @@ def _run(preset: str, hours: float, truth: dict | str, control: dict, tabulated:
         r = Result.from_core(_core.simulate(s))
     except SimulationError as e:
         r = e.partial if isinstance(e.partial, Result) else Result.from_core(e.partial)
+    except TableDomainError as e:
+        return {"error": str(e).splitlines()[0], "outside_table": True}
     except ValueError as e:
         return {"error": str(e).splitlines()[0]}
     t = np.asarray(r.t) / 3600.0
@@ -279,8 +281,9 @@ def _run(preset: str, hours: float, truth: dict | str, control: dict, tabulated:
 
 
 def _outside_table(res: dict) -> bool:
-    """Whether a tabulated run was refused or stopped because the servicer left the table."""
-    return "error" in res and "extrapolates" in res["error"]
+    """Whether a tabulated run was refused because its servicer would leave the table (the
+    reference motion is checked before the run: touchless.TableDomainError)."""
+    return bool(res.get("outside_table"))
 
 
 #: The detumble runs take the truth from its table (one build per truth and CM, cached; T(24 h)
