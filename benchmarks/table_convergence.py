@@ -21,21 +21,11 @@ from touchless import _core
 
 
 def errors(s, table, p):
-    ref = _core.truth_coefficients(s, p)
-    tab = table.coefficients(p)
-    out = {}
-    F, L = [], []
-    for phi_S in (20e3, -20e3):
-        w = np.array([phi_S**2, phi_S * -20e3, 4e8])
-        for name, o, acc in (("F", 0, F), ("L", 9, L)):
-            a = sum(w[k] * ref[:, o + 3 * k:o + 3 * k + 3] for k in range(3))
-            b = sum(w[k] * tab[:, o + 3 * k:o + 3 * k + 3] for k in range(3))
-            acc.append((np.linalg.norm(b - a, axis=1), np.linalg.norm(a, axis=1)))
-    out["F"] = np.max([e / n for e, n in F], axis=0)
-    med = np.median(np.concatenate([n for _, n in L]))
-    out["L"] = np.max([e / np.maximum(n, 0.01 * med) for e, n in L], axis=0)
-    out["C"] = np.abs(tab[:, 18:] - ref[:, 18:]).max(axis=1) / np.abs(ref[:, 18:]).max(axis=1)
-    return out
+    """Per point: the largest |F| and |L| error of the two potential signs, and the C error
+    (the engine's held-out measures, _core.table_errors)."""
+    e = _core.table_errors(table, p, _core.truth_coefficients(s, p), 20e3, -20e3)
+    n = p.shape[0]
+    return {"F": e["F"].reshape(n, 2).max(axis=1), "L": e["L"].reshape(n, 2).max(axis=1), "C": e["C"]}
 
 
 def main() -> None:

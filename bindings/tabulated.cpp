@@ -170,6 +170,29 @@ void bind_tabulated(py::module_& m) {
       "(nodes, 3) [m] node positions of a grid (from the target CM, in B), in the order of the\n"
       "values table_from_values and compose_table take");
   m.def(
+      "table_errors",
+      [](const TabulatedInteraction& t, const RowsX3& p, const RowsX21& reference, double phi_S_V, double phi_T_V) {
+        if (reference.rows() != p.rows())
+          throw InvalidInput("reference.rows", std::to_string(reference.rows()),
+                             "must equal the number of positions (" + std::to_string(p.rows()) + ")");
+        const Eigen::Matrix3Xd P = p.transpose();
+        const TablePointErrors e = table_point_errors(t, P, reference.data(), kTableChannels, phi_S_V, phi_T_V);
+        const auto array = [](const std::vector<double>& v) {
+          return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), Eigen::Index(v.size())));
+        };
+        py::dict d;
+        d["F"] = array(e.F);
+        d["L"] = array(e.L);
+        d["L_ST"] = array(e.L_ST);
+        d["C"] = array(e.C);
+        d["accuracy"] = accuracy_dict(summarize_accuracy(e, phi_S_V, phi_T_V));
+        return d;
+      },
+      py::arg("table"), py::arg("positions_B"), py::arg("reference"), py::arg("phi_S_V"), py::arg("phi_T_V"),
+      "The table's errors against reference coefficients (n, 21) at positions (n, 3) [m], the\n"
+      "held-out measures of the build (tabulated.hpp table_point_errors): arrays F, L (two per\n"
+      "point: +phi_S, -phi_S), L_ST, C (one per point), and `accuracy`, the record they make.");
+  m.def(
       "compose_table",
       [](const Scenario& s, const TabulatedInteraction& base, const RowsX21& correction, int n_face, int n_radial,
          const std::string& source, const std::string& description, double contact_m) {

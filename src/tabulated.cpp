@@ -304,24 +304,18 @@ TableData build_table(const LineSamplerFactory& sampler, const TableGrid& grid, 
   return t;
 }
 
-TableAccuracy measure_accuracy(const TabulatedInteraction& table, const CoefficientFn& model, long n_points,
-                               std::uint64_t seed, double phi_S_V, double phi_T_V) {
-  const TableGrid& g = table.table().grid;
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal;
-  std::uniform_real_distribution<double> uniform(g.r_min_m, g.r_max_m);
-  TableAccuracy acc;
-  acc.n_points = n_points;
-  acc.phi_S_V = phi_S_V, acc.phi_T_V = phi_T_V;
-  std::vector<double> L_err, L_norm, LST_err, LST_norm;
-  double ref[kTableStride], tab[kTableStride];
+TablePointErrors table_point_errors(const TabulatedInteraction& table, const Eigen::Matrix3Xd& points,
+                                    const double* reference, long stride, double phi_S_V, double phi_T_V) {
+  if (stride < kTableChannels) detail::fail("reference.stride", double(stride), "must be >= 21 (the coefficients)");
+  TablePointErrors e;
+  const long n = points.cols();
+  e.F.reserve(2 * n), e.L.reserve(2 * n), e.L_ST.reserve(n), e.C.reserve(n);
+  std::vector<double> L_norm, LST_norm;
+  double tab[kTableStride];
   using V = Eigen::Map<const Eigen::Vector3d>;
-  for (long k = 0; k < n_points; ++k) {
-    Eigen::Vector3d d(normal(rng), normal(rng), normal(rng));
-    const Eigen::Vector3d p = d.normalized() * uniform(rng);
-    std::fill(ref, ref + kTableStride, 0.0);
-    model(p, ref);
-    table.coefficients(p, tab);
+  for (long k = 0; k < n; ++k) {
+    const double* ref = reference + k * stride;
+    table.coefficients(points.col(k), tab);
     for (double sS : {phi_S_V, -phi_S_V}) {
       const double a = sS * sS, b = sS * phi_T_V, c = phi_T_V * phi_T_V;
       const auto comb = [&](const double* x, int o) {
@@ -329,31 +323,60 @@ TableAccuracy measure_accuracy(const TabulatedInteraction& table, const Coeffici
       };
       const Eigen::Vector3d F_ref = comb(ref, TableChannel::F_SS), F_tab = comb(tab, TableChannel::F_SS);
       const Eigen::Vector3d L_ref = comb(ref, TableChannel::L_SS), L_tab = comb(tab, TableChannel::L_SS);
-      acc.F_rel_max = std::max(acc.F_rel_max, (F_tab - F_ref).norm() / F_ref.norm());
-      L_err.push_back((L_tab - L_ref).norm());
+      e.F.push_back((F_tab - F_ref).norm() / F_ref.norm());
+      e.L.push_back((L_tab - L_ref).norm());
       L_norm.push_back(L_ref.norm());
     }
-    LST_err.push_back((V(tab + TableChannel::L_ST) - V(ref + TableChannel::L_ST)).norm());
+    e.L_ST.push_back((V(tab + TableChannel::L_ST) - V(ref + TableChannel::L_ST)).norm());
     LST_norm.push_back(V(ref + TableChannel::L_ST).norm());
     double cmax = 0, cerr = 0;
     for (int i = TableChannel::C_SS; i <= TableChannel::C_TT; ++i) {
       cmax = std::max(cmax, std::abs(ref[i]));
       cerr = std::max(cerr, std::abs(tab[i] - ref[i]));
     }
-    acc.C_rel_max = std::max(acc.C_rel_max, cerr / cmax);
+    e.C.push_back(cerr / cmax);
   }
-  const auto rel = [](const std::vector<double>& err, std::vector<double> norm) {
-    if (norm.empty()) return 0.0;
+  // Relative to max(|x|, 1 % of the median |x|): a torque that passes through zero does not
+  // make the measure blow up.
+  const auto relative = [](std::vector<double>& err, const std::vector<double>& norm) {
+    if (norm.empty()) return;
     std::vector<double> sorted = norm;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double floor = 0.01 * sorted[sorted.size() / 2];
-    double m = 0;
-    for (std::size_t i = 0; i < err.size(); ++i) m = std::max(m, err[i] / std::max(norm[i], floor));
-    return m;
+    for (std::size_t i = 0; i < err.size(); ++i) err[i] /= std::max(norm[i], floor);
   };
-  acc.L_rel_max = rel(L_err, L_norm);
-  acc.L_ST_rel_max = rel(LST_err, LST_norm);
+  relative(e.L, L_norm);
+  relative(e.L_ST, LST_norm);
+  return e;
+}
+
+TableAccuracy summarize_accuracy(const TablePointErrors& e, double phi_S_V, double phi_T_V) {
+  TableAccuracy acc;
+  acc.n_points = long(e.C.size());
+  acc.phi_S_V = phi_S_V, acc.phi_T_V = phi_T_V;
+  const auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
+  acc.F_rel_max = max_of(e.F);
+  acc.L_rel_max = max_of(e.L);
+  acc.L_ST_rel_max = max_of(e.L_ST);
+  acc.C_rel_max = max_of(e.C);
   return acc;
+}
+
+TableAccuracy measure_accuracy(const TabulatedInteraction& table, const CoefficientFn& model, long n_points,
+                               std::uint64_t seed, double phi_S_V, double phi_T_V) {
+  const TableGrid& g = table.table().grid;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(g.r_min_m, g.r_max_m);
+  Eigen::Matrix3Xd P(3, n_points);
+  std::vector<double> ref(std::size_t(n_points) * kTableStride, 0.0);
+  for (long k = 0; k < n_points; ++k) {
+    Eigen::Vector3d d(normal(rng), normal(rng), normal(rng));
+    P.col(k) = d.normalized() * uniform(rng);
+    model(P.col(k), ref.data() + k * kTableStride);
+  }
+  return summarize_accuracy(table_point_errors(table, P, ref.data(), kTableStride, phi_S_V, phi_T_V), phi_S_V,
+                            phi_T_V);
 }
 
 namespace {

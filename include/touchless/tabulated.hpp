@@ -184,6 +184,20 @@ TableData build_table(const LineSamplerFactory& sampler, const TableGrid& grid, 
                       const BuildProgress& progress = {});
 TableData build_table(const SamplerFactory& sampler, const TableGrid& grid, int threads = 0,
                       const BuildProgress& progress = {});
+//! Per-point errors of a table against reference coefficients, the held-out measures:
+//! F: |F_tab - F| / |F| at (phi_S, phi_T) and (-phi_S, phi_T), two per point in that order;
+//! L likewise, relative to max(|L|, 1 % of the median |L| over all of them); L_ST: the same
+//! for the switching-function term (one per point); C: the largest entry error relative to
+//! the largest entry (one per point).
+struct TablePointErrors {
+  std::vector<double> F, L, L_ST, C;
+};
+//! The errors at points (3 x n) [m] against reference coefficients: row k (TableChannel order,
+//! physical units) at reference + k * stride.
+TablePointErrors table_point_errors(const TabulatedInteraction& table, const Eigen::Matrix3Xd& points,
+                                    const double* reference, long stride, double phi_S_V, double phi_T_V);
+//! The record of per-point errors: their largest values.
+TableAccuracy summarize_accuracy(const TablePointErrors& e, double phi_S_V, double phi_T_V);
 //! Held-out comparison: n_points random points (seeded), potentials (+-phi_S, phi_T).
 TableAccuracy measure_accuracy(const TabulatedInteraction& table, const CoefficientFn& model, long n_points,
                                std::uint64_t seed, double phi_S_V, double phi_T_V);

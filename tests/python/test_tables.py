@@ -177,3 +177,40 @@ def test_saved_result_of_a_tabulated_run_loads_without_its_table(tmp_path):
     assert np.array_equal(back.T, r.T)
     with pytest.raises(ValueError, match="truth_table = .*cannot open the table file"):
         touchless.run(back.scenario, progress=False)  # the run itself needs the table
+
+
+def test_table_errors_match_an_independent_formula_and_the_recorded_accuracy():
+    """_core.table_errors (the engine's held-out measures, which the build records and the
+    boundary-element table reports) against the measures written out here in numpy."""
+    s = touchless.scenario("fig8", truth_model="table3-3")
+    t = _core.build_table(s, r_min_m=13.0, r_max_m=40.0, n_face=8, n_radial=6, threads=1, heldout=300)
+    rng = np.random.default_rng(11)
+    d = rng.normal(size=(300, 3))
+    P = d / np.linalg.norm(d, axis=1)[:, None] * rng.uniform(13.0, 40.0, size=(300, 1))
+    ref = _core.truth_coefficients(s, P)
+    tab = t.coefficients(P)
+    e = _core.table_errors(t, P, ref, 20e3, -20e3)
+    F, L, Ln = np.zeros((300, 2)), np.zeros((300, 2)), np.zeros((300, 2))
+    for j, phi_S in enumerate((20e3, -20e3)):
+        w = np.array([phi_S**2, phi_S * -20e3, 4e8])
+        Fr, Ft = (sum(w[k] * c[:, 3 * k:3 * k + 3] for k in range(3)) for c in (ref, tab))
+        Lr, Lt = (sum(w[k] * c[:, 9 + 3 * k:12 + 3 * k] for k in range(3)) for c in (ref, tab))
+        F[:, j] = np.linalg.norm(Ft - Fr, axis=1) / np.linalg.norm(Fr, axis=1)
+        L[:, j], Ln[:, j] = np.linalg.norm(Lt - Lr, axis=1), np.linalg.norm(Lr, axis=1)
+    # The median as the engine takes it: the element at n // 2 of the sorted values.
+    L /= np.maximum(Ln, 0.01 * np.sort(Ln.ravel())[Ln.size // 2])
+    C = np.abs(tab[:, 18:] - ref[:, 18:]).max(axis=1) / np.abs(ref[:, 18:]).max(axis=1)
+    LST = np.linalg.norm(tab[:, 12:15] - ref[:, 12:15], axis=1)
+    LSTn = np.linalg.norm(ref[:, 12:15], axis=1)
+    LST /= np.maximum(LSTn, 0.01 * np.sort(LSTn)[LSTn.size // 2])
+    np.testing.assert_allclose(e["F"], F.ravel(), rtol=1e-9)
+    np.testing.assert_allclose(e["L"], L.ravel(), rtol=1e-9)
+    np.testing.assert_allclose(e["C"], C, rtol=1e-9)
+    np.testing.assert_allclose(e["L_ST"], LST, rtol=1e-9)
+    a = e["accuracy"]
+    assert a["n_points"] == 300 and (a["phi_S_V"], a["phi_T_V"]) == (20e3, -20e3)
+    assert a["F_rel_max"] == pytest.approx(F.max(), rel=1e-9) and a["C_rel_max"] == pytest.approx(C.max(), rel=1e-9)
+    # The build's own record on its 300 seeded points is of the same size (other points).
+    assert 0.2 < t.accuracy["F_rel_max"] / a["F_rel_max"] < 5
+    with pytest.raises(ValueError, match="reference.rows"):
+        _core.table_errors(t, P, ref[:10], 20e3, -20e3)

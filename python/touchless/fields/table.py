@@ -241,29 +241,11 @@ def _random_positions(n: int, r_min: float, r_max: float, seed: int) -> np.ndarr
 def heldout_errors(table: _core.Table, reference: np.ndarray, P: np.ndarray, phi_S_V: float = PHI_S_V,
                    phi_T_V: float = PHI_T_V) -> dict[str, float]:
     """The table's error against reference coefficients (n, 21) at positions P (n, 3), with the
-    MSM tables' measures: |F| relative to |F|, |L| relative to max(|L|, 1 % of the median |L|),
-    both at (+-phi_S, phi_T), and the capacitance entries relative to the largest entry."""
-    tab = table.coefficients(P)
-    F_err, L_err, L_norm = [], [], []
-    for s in (phi_S_V, -phi_S_V):
-        w = np.array([s * s, s * phi_T_V, phi_T_V * phi_T_V])
-
-        def comb(c: np.ndarray, o: int, w: np.ndarray = w) -> np.ndarray:
-            return np.einsum("k,nkd->nd", w, c[:, o:o + 9].reshape(-1, 3, 3))
-
-        Fr, Ft = comb(reference, 0), comb(tab, 0)
-        Lr, Lt = comb(reference, 9), comb(tab, 9)
-        F_err.append(np.linalg.norm(Ft - Fr, axis=1) / np.linalg.norm(Fr, axis=1))
-        L_err.append(np.linalg.norm(Lt - Lr, axis=1))
-        L_norm.append(np.linalg.norm(Lr, axis=1))
-    Ln = np.concatenate(L_norm)
-    L_rel = np.concatenate(L_err) / np.maximum(Ln, 0.01 * np.median(Ln))
-    Cerr = np.abs(tab[:, 18:] - reference[:, 18:]).max(axis=1) / np.abs(reference[:, 18:]).max(axis=1)
-    F_all = np.concatenate(F_err)
-    return {"n_points": int(P.shape[0]), "phi_S_V": float(phi_S_V), "phi_T_V": float(phi_T_V),
-            "F_rel_max": float(F_all.max()), "L_rel_max": float(L_rel.max()),
-            "C_rel_max": float(Cerr.max()), "F_rel_median": float(np.median(F_all)),
-            "L_rel_median": float(np.median(L_rel))}
+    MSM tables' measures (``_core.table_errors``, the engine's held-out check): |F| relative to
+    |F|, |L| relative to max(|L|, 1 % of the median |L|), both at (+-phi_S, phi_T), and the
+    capacitance entries relative to the largest entry; the record's fields and the medians."""
+    e = _core.table_errors(table, P, reference, phi_S_V, phi_T_V)
+    return {**e["accuracy"], "F_rel_median": float(np.median(e["F"])), "L_rel_median": float(np.median(e["L"]))}
 
 
 def _contact_m(target: str, cm: np.ndarray, servicer_radius_m: float) -> float:
@@ -328,8 +310,7 @@ def build(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, co
         out["heldout"] = acc
         out["heldout_base_msm"] = heldout_errors(base, ref, Ph)
         out["heldout_bem_error_estimate_median"] = {k: float(np.median(ref_err[:, i])) for i, k in enumerate("FLC")}
-        table = table.with_accuracy({k: acc[k] for k in ("n_points", "phi_S_V", "phi_T_V", "F_rel_max", "L_rel_max",
-                                                         "C_rel_max")})
+        table = table.with_accuracy({k: v for k, v in acc.items() if not k.endswith("_median")})
     out["total_s"] = time.monotonic() - t_start
     if report is not None:
         report.update(out)
