@@ -228,6 +228,13 @@ TEST_CASE("The evaluation's single-precision copy: shared, not copied with the t
   double cd[kTableStride];
   TabulatedInteraction(doubled).coefficients(p, cd);
   for (int k = 0; k < kTableChannels; ++k) CHECK(cd[k] == 2.0 * ca[k]);  // exact: scaling by 2 commutes with rounding
+  // Assigned over a table whose float copy exists: the new values are the ones evaluated.
+  auto reassigned = std::make_shared<TableData>(*t);
+  TabulatedInteraction before(reassigned);
+  *reassigned = *doubled;
+  double cr[kTableStride];
+  TabulatedInteraction(reassigned).coefficients(p, cr);
+  for (int k = 0; k < kTableChannels; ++k) CHECK(cr[k] == cd[k]);
   // A channel single precision would lose is refused, naming it; in a file, as a fault.
   auto tiny = std::make_shared<TableData>(*t);
   for (std::size_t i = TableChannel::L_TT; i < tiny->values.size(); i += kTableStride) tiny->values[i] *= 1e-30;

@@ -76,13 +76,18 @@ struct TableAccuracy {
 
 //! The node values in single precision: the copy the evaluation reads (half the memory
 //! traffic of doubles; docs/fields.md "Speed and memory"). Built once, on first use, and shared
-//! by every interaction on the table. A copy of a TableData starts without it, so a copy whose
-//! values are then changed never evaluates stale values.
+//! by every interaction on the table. A copy of a TableData starts without it, and an assigned
+//! one drops it, so changed values are never evaluated stale (interactions already built keep
+//! the copy they share).
 class TableFloatValues {
  public:
   TableFloatValues() = default;
   TableFloatValues(const TableFloatValues&) {}
-  TableFloatValues& operator=(const TableFloatValues&) { return *this; }
+  TableFloatValues& operator=(const TableFloatValues&) {  // the values change: drop the copy
+    std::lock_guard<std::mutex> lock(mutex_);
+    f_.reset();
+    return *this;
+  }
   //! The float copy of `values` (built under a lock on first call). InvalidInput naming the
   //! channel when a channel's largest |value| is outside [1e-30, 1e30] (and not 0): single
   //! precision would lose it.
