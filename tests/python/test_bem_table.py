@@ -118,10 +118,10 @@ def test_a_killed_build_resumes_from_its_chunks_and_gives_the_same_table(fake_fi
     script = _KILLED.format(here=str(Path(__file__).parent), parts=str(parts))
     proc = subprocess.Popen([sys.executable, "-c", script], start_new_session=True, env=os.environ.copy())
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 600  # ASan on a loaded 2-core machine took > 120 s
         while not list(parts.glob("nodes-*.npz")) and time.monotonic() < deadline and proc.poll() is None:
             time.sleep(0.1)
-        assert list(parts.glob("nodes-*.npz")), "the build kept no chunk before it was killed"
+        assert list(parts.glob("nodes-*.npz")), f"the build kept no chunk before it was killed (exit status {proc.poll()})"
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
