@@ -207,19 +207,7 @@ class DoubleTable {
   void evaluate(const Eigen::Vector3d& r, double phi_S, double phi_T, Result& out) const {
     double c[kTableStride];
     coefficients(r, c);
-    using V = Eigen::Map<const Eigen::Vector3d>;
-    out.F_SS_B = V(c + TableChannel::F_SS);
-    out.F_ST_B = V(c + TableChannel::F_ST);
-    out.F_TT_B = V(c + TableChannel::F_TT);
-    out.L_SS_B = V(c + TableChannel::L_SS);
-    out.L_ST_B = V(c + TableChannel::L_ST);
-    out.L_TT_B = V(c + TableChannel::L_TT);
-    out.C_F << c[TableChannel::C_SS], c[TableChannel::C_ST], c[TableChannel::C_ST], c[TableChannel::C_TT];
-    out.q_S[0] = c[TableChannel::C_SS] * phi_S + c[TableChannel::C_ST] * phi_T;
-    out.q_T[0] = c[TableChannel::C_ST] * phi_S + c[TableChannel::C_TT] * phi_T;
-    out.F_T_B = out.force_target(phi_S, phi_T);
-    out.L_T_B = out.torque(phi_S, phi_T);
-    out.F_S_B = -out.F_T_B;
+    out.set(c, phi_S, phi_T);
   }
   void coefficients(const Eigen::Vector3d& r, double* out) const {
     const TableData& t = *t_;

@@ -226,19 +226,7 @@ void TabulatedInteraction::evaluate(const Eigen::Vector3d& r_ST_B, double phi_S,
   if (!(std::abs(phi_S) <= kPhiMaxAbs && std::abs(phi_T) <= kPhiMaxAbs)) throw_phi(phi_S, phi_T);
   double c[kTableStride];
   coefficients(r_ST_B, c);
-  using V = Eigen::Map<const Eigen::Vector3d>;
-  out.F_SS_B = V(c + TableChannel::F_SS);
-  out.F_ST_B = V(c + TableChannel::F_ST);
-  out.F_TT_B = V(c + TableChannel::F_TT);
-  out.L_SS_B = V(c + TableChannel::L_SS);
-  out.L_ST_B = V(c + TableChannel::L_ST);
-  out.L_TT_B = V(c + TableChannel::L_TT);
-  out.C_F << c[TableChannel::C_SS], c[TableChannel::C_ST], c[TableChannel::C_ST], c[TableChannel::C_TT];
-  out.q_S[0] = c[TableChannel::C_SS] * phi_S + c[TableChannel::C_ST] * phi_T;
-  out.q_T[0] = c[TableChannel::C_ST] * phi_S + c[TableChannel::C_TT] * phi_T;
-  out.F_T_B = out.force_target(phi_S, phi_T);
-  out.L_T_B = out.torque(phi_S, phi_T);
-  out.F_S_B = -out.F_T_B;
+  out.set(c, phi_S, phi_T);
 }
 
 // --- Building ---

@@ -141,6 +141,23 @@ struct TabulatedResult {
   Eigen::Vector3d force_target(double phi_S, double phi_T) const {
     return phi_S * phi_S * F_SS_B + phi_S * phi_T * F_ST_B + phi_T * phi_T * F_TT_B;
   }
+  //! Fills every member from the 21 coefficients c (TableChannel order, physical units) at the
+  //! potentials [V].
+  void set(const double* c, double phi_S, double phi_T) {
+    using V = Eigen::Map<const Eigen::Vector3d>;
+    F_SS_B = V(c + TableChannel::F_SS);
+    F_ST_B = V(c + TableChannel::F_ST);
+    F_TT_B = V(c + TableChannel::F_TT);
+    L_SS_B = V(c + TableChannel::L_SS);
+    L_ST_B = V(c + TableChannel::L_ST);
+    L_TT_B = V(c + TableChannel::L_TT);
+    C_F << c[TableChannel::C_SS], c[TableChannel::C_ST], c[TableChannel::C_ST], c[TableChannel::C_TT];
+    q_S[0] = c[TableChannel::C_SS] * phi_S + c[TableChannel::C_ST] * phi_T;
+    q_T[0] = c[TableChannel::C_ST] * phi_S + c[TableChannel::C_TT] * phi_T;
+    F_T_B = force_target(phi_S, phi_T);
+    L_T_B = torque(phi_S, phi_T);
+    F_S_B = -F_T_B;
+  }
 };
 
 //! The interaction concept (interaction.hpp), truth and control, on a shared table.
