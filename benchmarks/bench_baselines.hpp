@@ -216,16 +216,17 @@ class DoubleTable {
     if (!(r2 >= g.r_min_m * g.r_min_m && r2 <= g.r_max_m * g.r_max_m))
       throw InvalidInput("r_ST_B", detail::to_str(r.transpose()), "outside the table");
     constexpr double kQuarterPi = 0.78539816339744831, kHalfPi = 1.5707963267948966;
-    const double inv_h = g.n_face / kHalfPi, u_min = g.r_min_m / g.r_max_m, inv_k = g.n_radial / (1.0 - u_min);
+    const double inv_h = g.n_face / kHalfPi, s_min = g.s_min(), inv_k = g.n_radial / (1.0 - s_min);
     const Eigen::Vector3d a = r.cwiseAbs();
     int ax = 0;
     if (a[1] > a[ax]) ax = 1;
     if (a[2] > a[ax]) ax = 2;
     const int face = 2 * ax + (r[ax] < 0 ? 1 : 0), b = (ax + 1) % 3, c = (ax + 2) % 3;
-    const double inv = 1.0 / a[ax], u = g.r_min_m / std::sqrt(r2);
+    const double inv = 1.0 / a[ax], rn = std::sqrt(r2), u = g.r_min_m / rn;
+    const double s = (g.r_min_m - g.focus_m()) / (rn - g.focus_m());
     const double ta = (std::atan(r[b] * inv) + kQuarterPi) * inv_h, tb = (std::atan(r[c] * inv) + kQuarterPi) * inv_h;
     const int ia = std::min(std::max(int(ta), 0), g.n_face - 1), ib = std::min(std::max(int(tb), 0), g.n_face - 1);
-    const double tr = (u - u_min) * inv_k;
+    const double tr = (s - s_min) * inv_k;
     const int ir = std::min(std::max(std::min(std::max(int(tr), 0), g.n_radial - 1) - 1, 0), g.n_radial - 3);
     double wa[4], wb[4], wr[4];
     lagrange4(ta - ia + 1, wa);

@@ -4,6 +4,7 @@ list of resolutions.
 
     .venv/bin/python benchmarks/table_convergence.py                      # Table 3, 1-sphere servicer
     .venv/bin/python benchmarks/table_convergence.py --model box-and-panel-gsmsm-400 --grids 48x24
+    .venv/bin/python benchmarks/table_convergence.py --grids 48x24@0,48x24@0.5   # radial focus (fraction of r_min)
 
 Errors at the potentials (+-20 kV, -20 kV): |F| relative to |F|, |L| relative to
 max(|L|, 1 % of the median |L|), the capacitance entries relative to the largest entry.
@@ -32,7 +33,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", default="table3-3")
     ap.add_argument("--servicer-spheres", type=int, default=1)
-    ap.add_argument("--grids", default="12x12,24x24,48x24,64x32,96x48", help="n_face x n_radial, comma separated")
+    ap.add_argument("--grids", default="12x12,24x24,48x24,64x32,96x48",
+                    help="n_face x n_radial[@radial_focus], comma separated (focus default: the default grid's)")
     ap.add_argument("--r-min", type=float, default=12.5)
     ap.add_argument("--r-max", type=float, default=40.0)
     ap.add_argument("--points", type=int, default=4000)
@@ -46,19 +48,21 @@ def main() -> None:
     bands = [args.r_min, 14, 17, 20, 25, 30, args.r_max + 1e-9]
     print(f"model {args.model}, servicer {args.servicer_spheres} sphere(s), contact {_core.table_contact_m(s):.3f} m, "
           f"domain {args.r_min}-{args.r_max} m, {args.points} held-out points")
-    print("grid      nodes     MB    build_s | band [m]: max F / L / C error")
+    print("grid[@focus]  nodes     MB    build_s | band [m]: max F / L / C error")
     for g in args.grids.split(","):
-        nf, nr = (int(x) for x in g.split("x"))
+        res, _, focus = g.partition("@")
+        nf, nr = (int(x) for x in res.split("x"))
+        focus_m = float(focus) if focus else touchless.tables.DEFAULT_GRID["radial_focus"]
         t0 = time.perf_counter()
         t = _core.build_table(s, r_min_m=args.r_min, r_max_m=args.r_max, n_face=nf, n_radial=nr,
-                              threads=args.threads, heldout=0)
+                              radial_focus=focus_m, threads=args.threads, heldout=0)
         build = time.perf_counter() - t0
         e = errors(s, t, p)
         cells = []
         for lo, hi in zip(bands[:-1], bands[1:]):
             m = (r >= lo) & (r < hi)
             cells.append(f"{lo:g}-{hi:.0f}: {e['F'][m].max():.1e}/{e['L'][m].max():.1e}/{e['C'][m].max():.1e}")
-        print(f"{g:8s} {t.nodes:8d} {t.nbytes / 1e6:6.1f} {build:8.1f} | all: {e['F'].max():.1e}/{e['L'].max():.1e}/"
+        print(f"{res}@{focus_m:g}".ljust(12) + f" {t.nodes:8d} {t.nbytes / 1e6:6.1f} {build:8.1f} | all: {e['F'].max():.1e}/{e['L'].max():.1e}/"
               f"{e['C'].max():.1e} | " + " | ".join(cells), flush=True)
 
 

@@ -24,9 +24,9 @@ std::string hex_key(std::uint64_t k) {
   return buf;
 }
 
-TableGrid make_grid(double r_min_m, double r_max_m, int n_face, int n_radial) {
+TableGrid make_grid(double r_min_m, double r_max_m, int n_face, int n_radial, double radial_focus) {
   TableGrid g;
-  g.r_min_m = r_min_m, g.r_max_m = r_max_m, g.n_face = n_face, g.n_radial = n_radial;
+  g.r_min_m = r_min_m, g.r_max_m = r_max_m, g.n_face = n_face, g.n_radial = n_radial, g.radial_focus = radial_focus;
   return g;
 }
 
@@ -79,13 +79,15 @@ void bind_tabulated(py::module_& m) {
       m, "Table",
       "A tabulated interaction (docs/fields.md \"Tabulated interactions\"): the 21 coefficients of\n"
       "the potential decomposition and the capacitance on a shell r_min_m <= |r| <= r_max_m,\n"
-      "tricubic on a cubed sphere times u = r_min / r. Immutable; shared by the runs of a process.")
+      "tricubic on a cubed sphere times s = (r_min - a) / (r - a), a = radial_focus * r_min_m.\n"
+      "Immutable; shared by the runs of a process.")
       .def_property_readonly("key", [](const TabulatedInteraction& t) { return hex_key(t.table().key); },
                              "hash of the model, servicer, k_c, domain and resolution (16 hex digits)")
       .def_property_readonly("r_min_m", [](const TabulatedInteraction& t) { return t.table().grid.r_min_m; })
       .def_property_readonly("r_max_m", [](const TabulatedInteraction& t) { return t.table().grid.r_max_m; })
       .def_property_readonly("n_face", [](const TabulatedInteraction& t) { return t.table().grid.n_face; })
       .def_property_readonly("n_radial", [](const TabulatedInteraction& t) { return t.table().grid.n_radial; })
+      .def_property_readonly("radial_focus", [](const TabulatedInteraction& t) { return t.table().grid.radial_focus; })
       .def_property_readonly("nodes", [](const TabulatedInteraction& t) { return t.table().grid.nodes(); })
       .def_property_readonly("nbytes",
                              [](const TabulatedInteraction& t) { return t.table().values.size() * sizeof(double); },
@@ -139,9 +141,9 @@ void bind_tabulated(py::module_& m) {
 
   m.def(
       "build_table",
-      [](const Scenario& s, double r_min_m, double r_max_m, int n_face, int n_radial, int threads,
+      [](const Scenario& s, double r_min_m, double r_max_m, int n_face, int n_radial, double radial_focus, int threads,
          const std::function<void(long, long)>& progress, long heldout) {
-        const TableGrid g = make_grid(r_min_m, r_max_m, n_face, n_radial);
+        const TableGrid g = make_grid(r_min_m, r_max_m, n_face, n_radial, radial_focus);
         BuildProgress cb;
         if (progress)
           cb = [&progress](long done, long total) {
@@ -156,17 +158,18 @@ void bind_tabulated(py::module_& m) {
         return TabulatedInteraction(t);
       },
       py::arg("scenario"), py::arg("r_min_m") = 12.5, py::arg("r_max_m") = 40.0, py::arg("n_face") = 48,
-      py::arg("n_radial") = 24, py::arg("threads") = 0, py::arg("progress") = nullptr, py::arg("heldout") = 2000,
+      py::arg("n_radial") = 24, py::arg("radial_focus") = TableGrid{}.radial_focus, py::arg("threads") = 0, py::arg("progress") = nullptr,
+      py::arg("heldout") = 2000,
       "Builds the table of the scenario's truth (truth model from the true CM, servicer model\n"
       "of servicer_spheres, k_c) on `threads` threads (0: all); progress(done, total) is called\n"
       "about every 0.1 s. The held-out error on `heldout` random points is recorded.");
   m.def(
       "table_node_positions",
-      [](double r_min_m, double r_max_m, int n_face, int n_radial) {
-        const Eigen::Matrix3Xd P = table_node_positions(make_grid(r_min_m, r_max_m, n_face, n_radial));
+      [](double r_min_m, double r_max_m, int n_face, int n_radial, double radial_focus) {
+        const Eigen::Matrix3Xd P = table_node_positions(make_grid(r_min_m, r_max_m, n_face, n_radial, radial_focus));
         return RowsX3(P.transpose());
       },
-      py::arg("r_min_m"), py::arg("r_max_m"), py::arg("n_face"), py::arg("n_radial"),
+      py::arg("r_min_m"), py::arg("r_max_m"), py::arg("n_face"), py::arg("n_radial"), py::arg("radial_focus") = TableGrid{}.radial_focus,
       "(nodes, 3) [m] node positions of a grid (from the target CM, in B), in the order of the\n"
       "values table_from_values and compose_table take");
   m.def(
@@ -195,12 +198,12 @@ void bind_tabulated(py::module_& m) {
   m.def(
       "compose_table",
       [](const Scenario& s, const TabulatedInteraction& base, const RowsX21& correction, int n_face, int n_radial,
-         const std::string& source, const std::string& description, double contact_m) {
+         double radial_focus, const std::string& source, const std::string& description, double contact_m) {
         if (source.empty() || source == "msm")
           throw InvalidInput("source", source, "a composed table names its own source (not 'msm')");
         const TableGrid& g = base.table().grid;
         validate_grid(g, contact_m, "table");
-        const TableGrid gc = make_grid(g.r_min_m, g.r_max_m, n_face, n_radial);
+        const TableGrid gc = make_grid(g.r_min_m, g.r_max_m, n_face, n_radial, radial_focus);
         const TableData corr = table_from_values(gc, correction.data(), correction.rows());
         auto t = std::make_shared<TableData>(corrected_table(base.table(), corr));
         t->source = source;
@@ -213,17 +216,18 @@ void bind_tabulated(py::module_& m) {
         return TabulatedInteraction(std::shared_ptr<const TableData>(t));
       },
       py::arg("scenario"), py::arg("base"), py::arg("correction"), py::arg("n_face"), py::arg("n_radial"),
-      py::arg("source"), py::arg("description"), py::arg("contact_m"),
+      py::arg("radial_focus"), py::arg("source"), py::arg("description"), py::arg("contact_m"),
       "base + the correction (nodes x 21 physical coefficients on the coarser grid n_face x\n"
-      "n_radial of base's domain, interpolated at base's nodes): a table of `source`, keyed by\n"
+      "n_radial x radial_focus of base's domain, interpolated at base's nodes): a table of `source`, keyed by\n"
       "source_table_key(scenario, ...), its accuracy record empty (Table.with_accuracy).");
   m.def(
       "source_table_key",
-      [](const Scenario& s, const std::string& source, double r_min_m, double r_max_m, int n_face, int n_radial) {
-        return hex_key(source_table_key(s, make_grid(r_min_m, r_max_m, n_face, n_radial), source));
+      [](const Scenario& s, const std::string& source, double r_min_m, double r_max_m, int n_face, int n_radial,
+         double radial_focus) {
+        return hex_key(source_table_key(s, make_grid(r_min_m, r_max_m, n_face, n_radial, radial_focus), source));
       },
       py::arg("scenario"), py::arg("source"), py::arg("r_min_m") = 12.5, py::arg("r_max_m") = 40.0,
-      py::arg("n_face") = 48, py::arg("n_radial") = 24,
+      py::arg("n_face") = 48, py::arg("n_radial") = 24, py::arg("radial_focus") = TableGrid{}.radial_focus,
       "The key of a table of another source than the MSM truth (target, true CM, servicer radius,\n"
       "k_c, grid and the source string).");
   m.def(
@@ -239,11 +243,11 @@ void bind_tabulated(py::module_& m) {
       py::arg("data"), py::arg("path") = "<bytes>", "A table from the bytes of a table file (the loader's core).");
   m.def(
       "table_key",
-      [](const Scenario& s, double r_min_m, double r_max_m, int n_face, int n_radial) {
-        return hex_key(scenario_table_key(s, make_grid(r_min_m, r_max_m, n_face, n_radial)));
+      [](const Scenario& s, double r_min_m, double r_max_m, int n_face, int n_radial, double radial_focus) {
+        return hex_key(scenario_table_key(s, make_grid(r_min_m, r_max_m, n_face, n_radial, radial_focus)));
       },
       py::arg("scenario"), py::arg("r_min_m") = 12.5, py::arg("r_max_m") = 40.0, py::arg("n_face") = 48,
-      py::arg("n_radial") = 24, "The cache key of the scenario truth's table with this domain and resolution.");
+      py::arg("n_radial") = 24, py::arg("radial_focus") = TableGrid{}.radial_focus, "The cache key of the scenario truth's table with this domain and resolution.");
   m.def(
       "check_truth_table", [](const Scenario& s) { scenario_tabulated_truth(s); }, py::arg("scenario"),
       "Reads Scenario.truth_table and checks its key against the scenario (ValueError naming the\n"

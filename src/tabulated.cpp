@@ -83,12 +83,12 @@ Eigen::Vector3d TableData::node_position(int face, int ia, int ib, int ir) const
   d[ax] = face % 2 ? -1.0 : 1.0;
   d[b] = std::tan(-kQuarterPi + (ia - 1) * h);
   d[c] = std::tan(-kQuarterPi + (ib - 1) * h);
-  // u uniform from u_min = r_min / r_max (node 0, r_max) to 1 (node n_radial, r_min); the
-  // end nodes exactly on the radii.
-  const double u_min = grid.r_min_m / grid.r_max_m;
+  // s = (r_min - a) / (r - a) uniform from s_min (node 0, r_max) to 1 (node n_radial, r_min);
+  // the end nodes exactly on the radii. For a = 0 this is u = r_min / r, bit for bit.
+  const double s_min = grid.s_min(), a = grid.focus_m();
   const double r = ir == grid.n_radial ? grid.r_min_m
                    : ir == 0          ? grid.r_max_m
-                                      : grid.r_min_m / (u_min + ir * ((1.0 - u_min) / grid.n_radial));
+                                      : a + (grid.r_min_m - a) / (s_min + ir * ((1.0 - s_min) / grid.n_radial));
   return d.normalized() * r;
 }
 
@@ -99,8 +99,11 @@ void validate_grid(const TableGrid& g, double contact_m, const std::string& fiel
   if (!(g.r_max_m > g.r_min_m * (1 + 1e-9) && std::isfinite(g.r_max_m)))
     detail::fail(field + ".r_max_m", g.r_max_m, "must be finite and > r_min_m (" + detail::to_str(g.r_min_m) + " m)");
   if (g.r_max_m > 1e6) detail::fail(field + ".r_max_m", g.r_max_m, "must be <= 1e6 m");
+  // At most 0.99: closer to r_min, the outer cells would span most of the shell.
+  if (!(g.radial_focus >= 0 && g.radial_focus <= 0.99))
+    detail::fail(field + ".radial_focus", g.radial_focus, "must be in [0, 0.99] (the focus as a fraction of r_min_m)");
   if (g.n_face < 4 || g.n_face > 256) detail::fail(field + ".n_face", g.n_face, "must be in 4..256 (cells along a cube-face edge)");
-  if (g.n_radial < 3 || g.n_radial > 1024) detail::fail(field + ".n_radial", g.n_radial, "must be in 3..1024 (cells in r_min / r)");
+  if (g.n_radial < 3 || g.n_radial > 1024) detail::fail(field + ".n_radial", g.n_radial, "must be in 3..1024 (radial cells)");
   if (double(g.nodes()) * kTableStride * 8.0 > double(kMaxTableBytes))
     detail::fail(field + ".n_face", g.n_face, "the table would exceed 4 GiB: lower n_face or n_radial");
   if (!(g.r_min_m > contact_m))
@@ -120,8 +123,10 @@ TabulatedInteraction::TabulatedInteraction(std::shared_ptr<const TableData> tabl
                  "must be nodes * " + std::to_string(kTableStride) + " = " + std::to_string(g.nodes() * kTableStride));
   h_ = kHalfPi / g.n_face;
   inv_h_ = 1.0 / h_;
-  u_min_ = g.r_min_m / g.r_max_m;
-  inv_k_ = g.n_radial / (1.0 - u_min_);
+  s_min_ = g.s_min();
+  inv_k_ = g.n_radial / (1.0 - s_min_);
+  focus_ = g.focus_m();
+  s_num_ = g.r_min_m - focus_;
   // The radii themselves are inside up to rounding (found by fuzz_table: a direction scaled to
   // r_min came out 1 ulp short); beyond 1e-12 relative the position is refused.
   r_min2_ = g.r_min_m * g.r_min_m * (1 - 2e-12);
@@ -194,13 +199,15 @@ void TabulatedInteraction::coefficients(const Eigen::Vector3d& r, double* out) c
   const int face = 2 * ax + (r[ax] < 0 ? 1 : 0);
   const int b = (ax + 1) % 3, c = (ax + 2) % 3;
   const double inv = 1.0 / a[ax];
-  const double u = g.r_min_m / std::sqrt(r2);
+  const double rn = std::sqrt(r2);
+  const double u = g.r_min_m / rn;  // the far-field scaling's variable
+  const double s = s_num_ / (rn - focus_);  // the radial coordinate (= u for focus 0)
   // Stencil starts (array indices; the ghost node -1 is index 0) and local coordinates.
   const double ta = (std::atan(r[b] * inv) + kQuarterPi) * inv_h_;
   const double tb = (std::atan(r[c] * inv) + kQuarterPi) * inv_h_;
   const int ia = std::min(std::max(int(ta), 0), g.n_face - 1);
   const int ib = std::min(std::max(int(tb), 0), g.n_face - 1);
-  const double tr = (u - u_min_) * inv_k_;
+  const double tr = (s - s_min_) * inv_k_;
   const int jr = std::min(std::max(int(tr), 0), g.n_radial - 1);
   const int ir = std::min(std::max(jr - 1, 0), g.n_radial - 3);
   double wa[4], wb[4], wr[4];
@@ -529,6 +536,10 @@ std::uint64_t table_key(const SphereSet<Eigen::Dynamic>& target, const SphereSet
   f.pod(grid.r_max_m);
   f.pod(std::int32_t(grid.n_face));
   f.pod(std::int32_t(grid.n_radial));
+  if (grid.radial_focus != 0) {  // focus 0 hashes as before the focus existed: those files keep their keys
+    f.str("radial_focus");
+    f.pod(grid.radial_focus);
+  }
   return f.h;
 }
 
@@ -589,8 +600,8 @@ TableData corrected_table(const TableData& base, const TableData& correction) {
 // Layout (little-endian, as written by this machine): magic "TLTABLE\0", u32 version, u32 0,
 // u64 key, f64 r_min, r_max, servicer radius, contact, k_c, i32 n_face, n_radial, channels,
 // stride, i64 held-out points, f64 phi_S, phi_T, F, L, L_ST, C errors, u32 description
-// length, description, [version 2: u32 source length, source,] u64 value count, f64 values,
-// u64 FNV-1a of every byte before it.
+// length, description, [version >= 2: u32 source length, source,] [version 3: f64 radial focus,]
+// u64 value count, f64 values, u64 FNV-1a of every byte before it.
 
 namespace {
 struct Writer {
@@ -634,6 +645,7 @@ std::string serialize_table(const TableData& t) {
   w.b += t.description;
   w.pod(std::uint32_t(t.source.size()));
   w.b += t.source;
+  w.pod(t.grid.radial_focus);
   w.pod(std::uint64_t(t.values.size()));
   w.b.append(reinterpret_cast<const char*>(t.values.data()), t.values.size() * sizeof(double));
   Fnv f;
@@ -665,8 +677,8 @@ TableData parse_table(const std::string& bytes, const std::string& path) {
     r.fault("not a touchless table file (its first bytes are not \"TLTABLE\")");
   r.at = 8;
   const auto version = r.pod<std::uint32_t>("the format version");
-  if (version != kTableFormatVersion && version != 1)
-    r.fault("format version " + std::to_string(version) + "; this build reads versions 1 and " +
+  if (version < 1 || version > kTableFormatVersion)
+    r.fault("format version " + std::to_string(version) + "; this build reads versions 1 to " +
             std::to_string(kTableFormatVersion) + ": rebuild the table");
   r.pod<std::uint32_t>("the header");
   TableData t;
@@ -697,6 +709,7 @@ TableData parse_table(const std::string& bytes, const std::string& path) {
     t.source = bytes.substr(r.at, src);
     r.at += src;
   }
+  t.grid.radial_focus = version >= 3 ? r.pod<double>("the radial focus") : 0.0;
   const auto n_values = r.pod<std::uint64_t>("the value count");
   // The checksum before the contents' meaning: a flipped bit anywhere is "corrupted".
   if (n_values > (bytes.size() - r.at) / sizeof(double))

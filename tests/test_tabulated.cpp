@@ -31,9 +31,9 @@ std::shared_ptr<const TableData> make_table(const SphereSet<Eigen::Dynamic>& tar
   return std::make_shared<const TableData>(std::move(t));
 }
 
-TableGrid grid(int n_face, int n_radial, double r_min = 13.0, double r_max = 40.0) {
+TableGrid grid(int n_face, int n_radial, double r_min = 13.0, double r_max = 40.0, double focus = 0.5) {
   TableGrid g;
-  g.r_min_m = r_min, g.r_max_m = r_max, g.n_face = n_face, g.n_radial = n_radial;
+  g.r_min_m = r_min, g.r_max_m = r_max, g.n_face = n_face, g.n_radial = n_radial, g.radial_focus = focus;
   return g;
 }
 
@@ -120,6 +120,54 @@ TEST_CASE("A table reproduces its nodes and converges at fourth order on held-ou
   CHECK(b.F_rel_max < 1e-2);
 }
 
+TEST_CASE("The radial focus crowds the nodes towards r_min, where the error was largest", "[tabulated]") {
+  // Nodes uniform in s = (r_min - a) / (r - a): the end nodes on the radii, the spacing growing
+  // as (r - a)^2; focus 0 is u = r_min / r.
+  const TableGrid g0 = grid(12, 12, 13.0, 40.0, 0.0), g5 = grid(12, 12, 13.0, 40.0, 0.5);
+  TableData t0, t5;
+  t0.grid = g0, t5.grid = g5;
+  const double a = 0.5 * 13.0, s_min = (13.0 - a) / (40.0 - a);
+  for (int ir : {0, 1, 5, 11, 12}) {
+    const double s = s_min + ir * (1 - s_min) / 12;
+    CHECK(t5.node_position(0, 4, 6, ir).norm() == Approx(a + (13.0 - a) / s).epsilon(1e-14));
+    CHECK(t0.node_position(0, 4, 6, ir).norm() ==
+          Approx(13.0 / (13.0 / 40.0 + ir * (1 - 13.0 / 40.0) / 12)).epsilon(1e-14));
+  }
+  CHECK(t5.node_position(0, 4, 6, 12).norm() == Approx(13.0).epsilon(1e-15));
+  CHECK(t5.node_position(0, 4, 6, 0).norm() == Approx(40.0).epsilon(1e-15));
+  // The innermost cell (node n_radial is r_min): 0.47 m against 0.78 m.
+  const double inner0 = t0.node_position(0, 4, 6, 11).norm() - 13.0;
+  const double inner5 = t5.node_position(0, 4, 6, 11).norm() - 13.0;
+  CHECK(inner5 < 0.65 * inner0);
+  // On the same nodes, the focused grid is more accurate next to r_min, where the error peaks
+  // (the servicer 1.8 m from the panel tip); held-out points in 13-15 m.
+  const CoefficientFn f = msm_sampler(table3(), one_sphere(), kCoulomb)();
+  const TabulatedInteraction i0(make_table(table3(), one_sphere(), grid(24, 8, 13.0, 40.0, 0.0)));
+  const TabulatedInteraction i5(make_table(table3(), one_sphere(), grid(24, 8, 13.0, 40.0, 0.5)));
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n01;
+  std::uniform_real_distribution<double> r01(13.0, 15.0);
+  double e0 = 0, e5 = 0, ref[kTableStride], c[kTableStride];
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d p = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized() * r01(rng);
+    f(p, ref);
+    const Eigen::Map<const Eigen::Vector3d> F_ref(ref + TableChannel::F_SS);
+    i0.coefficients(p, c);
+    e0 = std::max(e0, (Eigen::Map<const Eigen::Vector3d>(c + TableChannel::F_SS) - F_ref).norm() / F_ref.norm());
+    i5.coefficients(p, c);
+    e5 = std::max(e5, (Eigen::Map<const Eigen::Vector3d>(c + TableChannel::F_SS) - F_ref).norm() / F_ref.norm());
+  }
+  INFO("F_SS error in 13-15 m: focus 0 " << e0 << ", focus 0.5 " << e5);
+  CHECK(e5 < 0.4 * e0);  // measured 2.6e-4 against 1.4e-3
+  // Out of range: named.
+  CHECK(message_of<InvalidInput>([&] { validate_grid(grid(8, 8, 13.0, 40.0, 0.995), 11.0); })
+            .find("table.radial_focus = 0.995") == 0);
+  CHECK(message_of<InvalidInput>([&] { validate_grid(grid(8, 8, 13.0, 40.0, -0.1), 11.0); })
+            .find("table.radial_focus = -0.1") == 0);
+  CHECK(message_of<InvalidInput>([&] { validate_grid(grid(8, 8, 13.0, 40.0, std::nan("")), 11.0); })
+            .find("table.radial_focus") == 0);
+}
+
 TEST_CASE("Exact physics of a table: quadratic in the potentials, symmetric capacitance, far-field decay",
           "[tabulated]") {
   const auto t = make_table(table3(), one_sphere(), grid(8, 8, 13.0, 200.0));
@@ -202,9 +250,10 @@ TEST_CASE("Table files: round trip, and truncated, corrupted or other-version fi
   std::string flipped = bytes;
   flipped[bytes.size() / 2] ^= 0x10;
   CHECK(fault(flipped).find(path + ": corrupted: the checksum") != std::string::npos);
-  std::string v3 = bytes;
-  v3[8] = 3;  // the format version field follows the 8-byte magic
-  CHECK(fault(v3).find("format version 3; this build reads versions 1 and 2") != std::string::npos);
+  CHECK(back.grid.radial_focus == t->grid.radial_focus);
+  std::string v4 = bytes;
+  v4[8] = 4;  // the format version field follows the 8-byte magic
+  CHECK(fault(v4).find("format version 4; this build reads versions 1 to 3") != std::string::npos);
   CHECK(fault("hello world, not a table").find("not a touchless table file") != std::string::npos);
   CHECK(fault(bytes + "x").find("trailing bytes") != std::string::npos);
   std::filesystem::remove(path);
@@ -254,23 +303,40 @@ std::uint64_t fnv1a(const std::string& b) {
 }
 }  // namespace
 
-TEST_CASE("A version 1 file (no source) still loads, as an MSM table with its key", "[tabulated]") {
-  TableData t = *make_table(table3(), one_sphere(), grid(4, 3));
+TEST_CASE("Version 1 and 2 files (no focus; version 1 no source) still load, with their keys", "[tabulated]") {
+  // Versions 1 and 2 had no radial focus: their grids are u = r_min / r (focus 0).
+  TableData t = *make_table(table3(), one_sphere(), grid(4, 3, 13.0, 40.0, 0.0));
   t.description = "v1";
-  std::string b = serialize_table(t);
-  // Version 2 inserts u32 length + the source after the description; version 1 has neither.
+  const std::string b = serialize_table(t);
+  // Version 2 inserts u32 length + the source after the description, version 3 the f64 focus
+  // after the source; version 1 has neither.
   const std::size_t desc_at = 8 + 4 + 4 + 8 + 5 * 8 + 4 * 4 + 8 + 6 * 8;
   REQUIRE(b.substr(desc_at + 4, 2) == "v1");
   const std::size_t src_at = desc_at + 4 + 2;
   REQUIRE(b.substr(src_at + 4, 3) == "msm");
-  std::string v1 = b.substr(0, src_at) + b.substr(src_at + 4 + 3, b.size() - 8 - (src_at + 7));
-  v1[8] = 1;
-  const std::uint64_t sum = fnv1a(v1);
-  v1.append(reinterpret_cast<const char*>(&sum), 8);
-  const TableData back = parse_table(v1, "v1.tltab");
-  CHECK(back.source == "msm");
-  CHECK(back.key == t.key);
-  CHECK(back.values == t.values);
+  const std::size_t focus_at = src_at + 4 + 3;
+  const std::size_t body_end = b.size() - 8;  // before the checksum
+  const auto finish = [](std::string f, char version) {
+    f[8] = version;
+    const std::uint64_t sum = fnv1a(f);
+    f.append(reinterpret_cast<const char*>(&sum), 8);
+    return f;
+  };
+  const std::string v2 = finish(b.substr(0, focus_at) + b.substr(focus_at + 8, body_end - focus_at - 8), 2);
+  const std::string v1 = finish(b.substr(0, src_at) + b.substr(focus_at + 8, body_end - focus_at - 8), 1);
+  for (const auto& [bytes, name] : {std::pair{v1, "v1.tltab"}, std::pair{v2, "v2.tltab"}}) {
+    INFO(name);
+    const TableData back = parse_table(bytes, name);
+    CHECK(back.source == "msm");
+    CHECK(back.grid.radial_focus == 0.0);
+    CHECK(back.key == t.key);
+    CHECK(back.values == t.values);
+    const Eigen::Vector3d p(3.0, -14.0, 9.0);
+    double c1[kTableStride], c2[kTableStride];
+    TabulatedInteraction(std::make_shared<const TableData>(back)).coefficients(p, c1);
+    TabulatedInteraction(std::make_shared<const TableData>(t)).coefficients(p, c2);
+    for (int k = 0; k < kTableChannels; ++k) CHECK(c1[k] == c2[k]);
+  }
 }
 
 TEST_CASE("Tables from node values, and a fine table corrected by a coarse one", "[tabulated]") {
@@ -364,6 +430,8 @@ TEST_CASE("The key changes with everything that defines a table", "[tabulated]")
   CHECK(k != table_key(table3(), one_sphere(), kCoulomb, grid(9, 8)));
   CHECK(k != table_key(table3(), one_sphere(), kCoulomb, grid(8, 8, 13.5)));
   CHECK(k != table_key(table3(), one_sphere(), kCoulomb, grid(8, 8, 13.0, 41.0)));
+  CHECK(k != table_key(table3(), one_sphere(), kCoulomb, grid(8, 8, 13.0, 40.0, 0.4)));
+  CHECK(k != table_key(table3(), one_sphere(), kCoulomb, grid(8, 8, 13.0, 40.0, 0.0)));
 }
 
 TEST_CASE("fig8 with a tabulated truth follows the direct truth; a mismatched table is refused", "[tabulated]") {

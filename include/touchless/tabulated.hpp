@@ -11,7 +11,8 @@
 //
 // Representation: direction on an equiangular cubed sphere (6 faces, n_face cells along an
 // edge, one ghost node beyond every face edge so that every stencil stays on one face),
-// radius uniform in u = r_min / |p| (n_radial cells, one-sided stencils at the ends), local
+// radius uniform in s = (r_min - a) / (|p| - a), a = radial_focus * r_min (u = r_min / |p| for
+// a = 0; n_radial cells, one-sided stencils at the ends), local
 // tricubic Lagrange interpolation (64 nodes). The known far-field powers are scaled out
 // before sampling: F and L are stored times (r / r_min)^2, C_ST times r / r_min, so the
 // stored functions stay bounded as u -> 0 and the decay is exact by construction. The
@@ -38,10 +39,11 @@ namespace touchless {
 
 struct Scenario;
 
-//! Version 2 adds the source (how the node values were obtained); version 1 files (MSM tables)
-//! are still read.
-inline constexpr std::uint32_t kTableFormatVersion = 2;
-//! Version of the key's hash layout (unchanged by format 2: version 1 files keep their keys).
+//! Version 2 adds the source (how the node values were obtained), version 3 the radial focus;
+//! versions 1 (MSM tables) and 2 are still read (focus 0).
+inline constexpr std::uint32_t kTableFormatVersion = 3;
+//! Version of the key's hash layout (unchanged by formats 2 and 3: older files keep their keys;
+//! a nonzero radial focus is hashed as an extra field).
 inline constexpr std::uint32_t kTableKeySchema = 1;
 inline constexpr int kTableChannels = 21;  //!< F_SS, F_ST, F_TT, L_SS, L_ST, L_TT (3 each), C_SS, C_ST, C_TT
 inline constexpr int kTableStride = 24;    //!< doubles per node (padded for SIMD pairs)
@@ -57,10 +59,17 @@ struct TableGrid {
   double r_min_m = 12.5;  //!< [m] inner radius of the shell (servicer centre from the target CM)
   double r_max_m = 40.0;  //!< [m] outer radius
   int n_face = 48;        //!< cells along a cube-face edge (angular step 90 deg / n_face)
-  int n_radial = 24;      //!< cells in u = r_min / r
+  int n_radial = 24;      //!< cells in s = (r_min - a) / (r - a), a = radial_focus * r_min
+  //! Focus of the radial coordinate as a fraction of r_min, in [0, 0.99]: the radial node
+  //! spacing grows as (r - a)^2, so a focus crowds the nodes towards r_min, where the functions
+  //! vary on the scale of the gap to the target; 0.5 balances that against the outer cells
+  //! (docs/fields.md "Error and convergence"). 0 gives u = r_min / r (format versions 1, 2).
+  double radial_focus = 0.5;
   int na() const { return n_face + 3; }  //!< nodes along a face edge, ghosts included
   int nr() const { return n_radial + 1; }
   long nodes() const { return 6L * na() * na() * nr(); }
+  double focus_m() const { return radial_focus * r_min_m; }  //!< [m] a
+  double s_min() const { return (r_min_m - focus_m()) / (r_max_m - focus_m()); }  //!< s at r_max (node 0)
 };
 
 //! Error of a table against the model it replaces on points that were not nodes.
@@ -183,7 +192,7 @@ class TabulatedInteraction {
  private:
   std::shared_ptr<const TableData> table_;
   std::shared_ptr<const std::vector<float>> f_;  // table_->float_values
-  double h_ = 1, inv_h_ = 1, u_min_ = 1, inv_k_ = 1, r_min2_ = 0, r_max2_ = 0;
+  double h_ = 1, inv_h_ = 1, s_min_ = 1, inv_k_ = 1, r_min2_ = 0, r_max2_ = 0, focus_ = 0, s_num_ = 1;
 };
 
 // --- Building ---

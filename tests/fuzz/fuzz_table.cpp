@@ -23,7 +23,7 @@ std::string valid_file() {
                                          (Eigen::Matrix3Xd(3, 2) << 0, 0, 0, 0, 0, 3).finished());
   const SphereSet<Eigen::Dynamic> servicer(Eigen::VectorXd::Constant(1, 1.0), Eigen::Matrix3Xd::Zero(3, 1));
   TableGrid g;
-  g.r_min_m = 6.0, g.r_max_m = 20.0, g.n_face = 4, g.n_radial = 3;
+  g.r_min_m = 6.0, g.r_max_m = 20.0, g.n_face = 4, g.n_radial = 3, g.radial_focus = 0.3;
   TableData t = build_table(msm_sampler(target, servicer, kCoulomb), g, 1);
   t.key = table_key(target, servicer, kCoulomb, g);
   t.description = "fuzz seed";

@@ -26,7 +26,9 @@ from touchless import _core, tables
 
 bt = pytest.importorskip("touchless.fields.table", reason="the fields extra (bempp-cl) is part of the test install")
 
-GRID = {"r_min_m": 16.0, "r_max_m": 40.0, "n_face": 8, "n_radial": 6}
+# The fine grid on the correction's radial coordinate (focus bt.CORRECTION_FOCUS, u = r_min / r),
+# so that coarse nodes are fine nodes too; the default fine grid's focus is another.
+GRID = {"r_min_m": 16.0, "r_max_m": 40.0, "n_face": 8, "n_radial": 6, "radial_focus": 0.0}
 COARSE = (4, 3)
 CHEAP_LEVELS = (1.6, 1.2, 0.85)  # [m] coarse target meshes (the default is 0.56, 0.4, 0.28)
 
@@ -79,7 +81,8 @@ def test_composed_table_is_the_field_at_shared_nodes_and_closer_than_its_base(fa
     # Coarse nodes inside the faces are nodes of the fine grid too (4 | 8 cells, 3 | 6 in u):
     # there the table holds base value + (field - base) = the field, to rounding: 1e-9 in the
     # stored doubles, then the evaluation's single precision (2^-24 of the value).
-    Pc = _core.table_node_positions(GRID["r_min_m"], GRID["r_max_m"], *COARSE)
+    assert bt.CORRECTION_FOCUS == GRID["radial_focus"]
+    Pc = _core.table_node_positions(GRID["r_min_m"], GRID["r_max_m"], *COARSE, radial_focus=bt.CORRECTION_FOCUS)
     na, nr = COARSE[0] + 3, COARSE[1] + 1
     idx = np.arange(Pc.shape[0]).reshape(6, na, na, nr)[:, 1:-1, 1:-1, :].ravel()
     field, _ = stand_in(None, Pc[idx], None, 2.0, s.k_c, None, None)
@@ -126,14 +129,14 @@ def test_a_killed_build_resumes_from_its_chunks_and_gives_the_same_table(fake_fi
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     kept_files = len(list(parts.glob("nodes-*.npz")))
-    n = len(_core.table_node_positions(GRID["r_min_m"], GRID["r_max_m"], *COARSE))
+    n = len(_core.table_node_positions(GRID["r_min_m"], GRID["r_max_m"], *COARSE, radial_focus=bt.CORRECTION_FOCUS))
     assert kept_files * bt.CHUNK_NODES < n  # killed part-way
     rep: dict = {}
     s = touchless.scenario("fig8")
     resumed = bt.build(s, GRID, coarse=COARSE, heldout=0, progress=False, parts=parts, report=rep)
     assert rep["coarse_nodes_kept"] >= bt.CHUNK_NODES
     fresh = bt.build(s, GRID, coarse=COARSE, heldout=0, progress=False, parts=tmp_path / "fresh")
-    P = _core.table_node_positions(GRID["r_min_m"], GRID["r_max_m"], GRID["n_face"], GRID["n_radial"])
+    P = _core.table_node_positions(**GRID)
     np.testing.assert_array_equal(resumed.coefficients(P), fresh.coefficients(P))
     # A kept chunk of other positions (another grid) is not used: it is solved again.
     f = sorted(parts.glob("nodes-*.npz"))[0]

@@ -131,7 +131,7 @@ def test_bad_table_files_name_the_file_and_the_fault(tmp_path):
     data = Path(s.truth_table).read_bytes()
     cases = {
         "truncated": (data[:-64], "truncated"),
-        "version": (data[:8] + bytes([7]) + data[9:], "format version 7; this build reads versions 1 and 2"),
+        "version": (data[:8] + bytes([7]) + data[9:], "format version 7; this build reads versions 1 to 3"),
         "text": (b"not a table at all", "not a touchless table file"),
     }
     for name, (content, fault) in cases.items():

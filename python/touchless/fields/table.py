@@ -50,6 +50,9 @@ LEVELS_M = (0.56, 0.4, 0.28)
 SERVICER_EDGE_M = 0.56
 #: (n_face, n_radial) of the boundary-element correction's grid.
 DEFAULT_COARSE = (4, 6)
+#: The correction's grid keeps u = r_min / r (radial focus 0): the model error it carries is
+#: smooth, and its nodes (the boundary-element solves) stay put when the base grid's focus changes.
+CORRECTION_FOCUS = 0.0
 #: The MSM model under the correction, per target, with the 32-sphere polarisable servicer.
 BASE_MODELS = {"box-and-panel": "box-and-panel-gsmsm-400", "cylinder": "cylinder-gsmsm-400"}
 BASE_SERVICER_SPHERES = 32
@@ -285,7 +288,7 @@ def build(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, co
     base = tables.load(tables.ensure_table(_base_scenario(scenario), g, progress=progress))
     t_base = time.monotonic() - t_start
     job = (target, cm, R, k_c, tuple(levels_m), float(servicer_edge_m))
-    Pc = _core.table_node_positions(g["r_min_m"], g["r_max_m"], nf, nr)
+    Pc = _core.table_node_positions(g["r_min_m"], g["r_max_m"], nf, nr, radial_focus=CORRECTION_FOCUS)
     t0 = time.monotonic()
     bem, bem_err, kept = _solve_chunks(f"bem table {key}: coarse nodes", parts, "nodes", Pc, job, workers, progress)
     t_nodes = time.monotonic() - t0
@@ -294,7 +297,7 @@ def build(scenario: _core.Scenario, grid: Mapping[str, Any] | None = None, *, co
             f"extrapolated; servicer sphere R = {R:g} m calibrated, mesh {servicer_edge_m:g} m) = the "
             f"{BASE_MODELS[target]} table with the {BASE_SERVICER_SPHERES}-sphere servicer + the boundary-element "
             f"correction on a {nf} x {nr} grid; k_c {k_c:g}")
-    table = _core.compose_table(scenario, base, bem - msm, nf, nr, src, desc, contact)
+    table = _core.compose_table(scenario, base, bem - msm, nf, nr, CORRECTION_FOCUS, src, desc, contact)
     out: dict[str, Any] = {"key": key, "source": src, "coarse_nodes": int(Pc.shape[0]), "base_s": t_base,
                            "coarse_nodes_s": t_nodes, "coarse_nodes_kept": kept, "workers": workers,
                            "bem_error_estimate_median": {k: float(np.median(bem_err[:, i]))
