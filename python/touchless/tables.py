@@ -17,8 +17,8 @@ options follow the model name: ``"tabulated:box-and-panel-gsmsm-400;n_face=32;r_
 
 ``"tabulated:bem"`` selects the boundary-element truth of the scenario's target
 (:func:`touchless.fields.table.ensure`; needs the ``fields`` extra): the field-fitted MSM table plus
-the boundary-element correction on a coarse grid (``"tabulated:bem;coarse=8x6"``), built once
-in about 18 minutes on two cores, resumable, and cached like the others.
+the boundary-element correction on a coarse grid (8 x 6 by default, ``"tabulated:bem;coarse=4x6"``
+for a coarser one), built once in about an hour on two cores, resumable, and cached like the others.
 """
 
 from __future__ import annotations

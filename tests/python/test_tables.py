@@ -34,7 +34,7 @@ def test_spec_selects_a_cached_table_built_once(cache):
     assert again.truth_table == s.truth_table
     assert path.stat().st_mtime_ns == mtime  # found, not rebuilt
     t = tables.load(path)
-    assert (t.r_min_m, t.r_max_m, t.n_face, t.n_radial) == (13.0, 40.0, 8, 6)
+    assert (t.r_min_m, t.r_max_m, t.n_face, t.n_radial, t.radial_focus) == (13.0, 40.0, 8, 6, 0.5)
     assert t.servicer_radius_m == 2.0
     assert t.nbytes == t.nodes * 24 * 8
     assert "table3-3" in t.description
@@ -118,6 +118,8 @@ def test_a_table_is_refused_for_another_truth():
         ("tabulated:table3-3;r_max_m=12", r"table\.r_max_m"),
         ("tabulated:table3-3;colour=red", "option 'colour=red'"),
         ("tabulated:table3-3;n_face=big", "n_face = 'big': not a int"),
+        ("tabulated:table3-3;radial_focus=1.5", r"table\.radial_focus = 1\.5: must be in \[0, 0\.99\]"),
+        ("tabulated:table3-3;radial_focus=-0.1", r"table\.radial_focus = -0\.1"),
         ("tabulated:no-such-model", "neither a built-in name"),
     ],
 )

@@ -10,7 +10,7 @@ direct table would take a day on two cores. The field is instead written as
 with MSM the field-fitted model closest to the field (the target's ``gsmsm-400`` with the
 32-sphere servicer). The first term is the MSM table at full resolution (cheap, cached); the
 second is the model's error, small (tenths of a percent) and smooth, sampled by boundary
-elements on a coarse grid of the same domain (default 4 x 6: 2,058 nodes) and interpolated
+elements on a coarse grid of the same domain (default 8 x 6: 5,082 nodes) and interpolated
 to the fine grid's nodes (``_core.compose_table``). Every coarse node is the Richardson
 extrapolation of three target meshes (0.56, 0.4, 0.28 m), as the fidelity study's data.
 
@@ -49,7 +49,7 @@ LEVELS_M = (0.56, 0.4, 0.28)
 #: [m] the servicer sphere's mesh (calibrated; 0.56 against 0.4 m changes |F| by 5e-6).
 SERVICER_EDGE_M = 0.56
 #: (n_face, n_radial) of the boundary-element correction's grid.
-DEFAULT_COARSE = (4, 6)
+DEFAULT_COARSE = (8, 6)
 #: The correction's grid keeps u = r_min / r (radial focus 0): the model error it carries is
 #: smooth, and its nodes (the boundary-element solves) stay put when the base grid's focus changes.
 CORRECTION_FOCUS = 0.0

@@ -293,7 +293,7 @@ TABULATED_DETUMBLE = True
 
 
 #: The truth with no MSM fitting error: the boundary-element table (docs/fields.md "The
-#: boundary-element table"; built once, about 18 min on 2 cores, and cached), for fig8.
+#: boundary-element table"; built once, about an hour on 2 cores, and cached), for fig8.
 BEM_TRUTH = "tabulated:bem"
 
 
