@@ -75,9 +75,22 @@ void check_table_domain(const Scenario& s, const TableData& t, const Vector6d& X
     if (!(r >= lo && r <= hi)) refuse("fixed_offset_N_m", detail::to_str(s.fixed_offset_N_m.transpose()), r);
     return;
   }
+  // The controlled motion departs from its reference (the hold point, the reference orbit), and
+  // the orbit is checked at samples: a reference that grazes the shell's edge would leave it
+  // part-way through the run (found by the fidelity study at r* = r_min). So a reference
+  // must keep kTableDomainMargin (1 %) of the radii inside.
+  const double lo_ref = lo * (1 + kTableDomainMargin), hi_ref = hi * (1 - kTableDomainMargin);
+  const auto refuse_reference = [&](const std::string& field, const std::string& value, double r) {
+    throw OutsideTable(field, value,
+                       "the reference motion comes to |r| = " + detail::to_str(r) + " m, within 1 % of the edges of " +
+                           "the domain [" + detail::to_str(lo) + ", " + detail::to_str(hi) + "] m of truth_table " +
+                           s.truth_table + " (the controlled motion departs from its reference; a table never " +
+                           "extrapolates): keep the reference in [" + detail::to_str(lo_ref) + ", " +
+                           detail::to_str(hi_ref) + "] m or build a table with a wider domain");
+  };
   if (s.hold_N_m) {
     const double r = s.hold_N_m->norm();
-    if (!(r >= lo && r <= hi)) refuse("hold_N_m", detail::to_str(s.hold_N_m->transpose()), r);
+    if (!(r >= lo_ref && r <= hi_ref)) refuse_reference("hold_N_m", detail::to_str(s.hold_N_m->transpose()), r);
   }
   if (s.r0_H_m || s.hold_N_m) return;  // a transfer: guarded at every evaluation
   // The reference orbit over the run (one period without along-track drift), 200 samples a period.
@@ -88,7 +101,7 @@ void check_table_domain(const Scenario& s, const TableData& t, const Vector6d& X
     Eigen::Vector3d r, v;
     lroe_to_rv(X_r, n, span * k / samples, r, v);
     const double d = r.norm();
-    if (!(d >= lo && d <= hi)) refuse("X_r_m", detail::to_str(X_r.transpose()), d);
+    if (!(d >= lo_ref && d <= hi_ref)) refuse_reference("X_r_m", detail::to_str(X_r.transpose()), d);
   }
 }
 

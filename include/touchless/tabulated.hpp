@@ -281,8 +281,11 @@ std::uint64_t source_table_key(const Scenario& s, const TableGrid& grid, const s
 //! Builds the scenario truth's table (with the held-out accuracy on 2,000 points).
 TableData build_scenario_table(const Scenario& s, const TableGrid& grid, int threads = 0,
                                const BuildProgress& progress = {}, long heldout = 2000);
-//! Refuses up front (InvalidInput naming the field) a run whose reference motion (reference
-//! orbit X_r over the run, the fixed offset, the hold point) leaves the table's shell.
+//! Fraction of the radii a reference motion (orbit, hold point) must keep inside the shell.
+inline constexpr double kTableDomainMargin = 0.01;
+//! Refuses up front (OutsideTable naming the field) a run whose fixed offset leaves the
+//! table's shell, or whose reference motion (reference orbit X_r over the run, the hold point)
+//! comes within kTableDomainMargin of its radii.
 void check_table_domain(const Scenario& s, const TableData& t, const Eigen::Matrix<double, 6, 1>& X_r);
 //! The table of Scenario::truth_table, checked against the scenario (InvalidInput
 //! "truth_table" when it was built for another model, servicer or k_c).

@@ -13,6 +13,7 @@ import pytest
 
 import touchless
 from touchless import _core, tables
+from touchless.result import GeometryWarning
 
 SPEC = "tabulated:table3-3;n_face=8;n_radial=6;r_min_m=13"
 
@@ -152,6 +153,15 @@ def test_runs_outside_the_domain_are_refused_or_fail_naming_the_position():
     with pytest.raises(touchless.TableDomainError, match=r"fixed_offset_N_m = .*outside the domain \[13, 40\] m") as e:
         touchless.run(s, progress=False)
     assert isinstance(e.value, ValueError) and e.value.field == "fixed_offset_N_m"
+    # A reference orbit must keep 1 % of the radii inside: 13.05 m from a 13 m edge is refused
+    # (the controlled motion departs from it), 13.5 m runs.
+    s = touchless.scenario("fig8", truth_model=SPEC, orbit="custom", X_r_m=[0, 0, 0, 13.05, 0, 0], hours=0.05)
+    with pytest.raises(touchless.TableDomainError, match=r"X_r_m = .*\|r\| = 13\.05\d* m, within 1 % of the edges") as e:
+        touchless.run(s, progress=False)
+    assert e.value.field == "X_r_m"
+    with pytest.warns(GeometryWarning, match="close geometry"):  # 2.3 m of clearance
+        r = touchless.run(touchless.scenario(s, X_r_m=[0, 0, 0, 13.5, 0, 0]), progress=False)
+    assert r.completed
     # During the run: a transfer from 45 m (the reference orbit is inside) leaves at t = 0.
     s = touchless.scenario("fig8", truth_model=SPEC, r0_H_m=(0.0, 45.0, 0.0), hours=0.1)
     with pytest.raises((ValueError, touchless.SimulationError), match=r"r_ST_B = .*outside the table's domain"):

@@ -288,7 +288,7 @@ def _outside_table(res: dict) -> bool:
 
 #: The detumble runs take the truth from its table (one build per truth and CM, cached; T(24 h)
 #: within a few 1e-7 of the direct truth, docs/fields.md). The separation runs too, but a run
-#: whose servicer comes inside the table's 12.5 m (r* = 12.5 m) is run on the direct truth.
+#: whose reference orbit grazes the table's 12.5 m (r* = 12.5 m) is run on the direct truth.
 TABULATED_DETUMBLE = True
 
 
@@ -345,8 +345,9 @@ def separation(models: dict[str, dict[str, dict]], rows: list[dict], hours: floa
     """Smallest r* at which each control model still halves T, per target."""
 
     def one(preset: str, truth: dict, control: dict, rs: float) -> dict:
-        # On the truth's table (the detumble runs built it) unless the servicer comes inside its
-        # 12.5 m (at r* = 12.5 m it comes to 9.6 m of the box-and-panel's CM): then directly.
+        # On the truth's table (the detumble runs built it) unless the run is refused up front
+        # because its reference orbit comes within 1 % of the table's 12.5 m (r* = 12.5 m):
+        # then directly.
         res = _run(preset, hours, truth, control, tabulated=True, optimizer={"r_star_m": rs})
         if _outside_table(res):
             return {"tabulated": False, **_run(preset, hours, truth, control, optimizer={"r_star_m": rs})}
