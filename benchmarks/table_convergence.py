@@ -50,20 +50,20 @@ def main() -> None:
           f"domain {args.r_min}-{args.r_max} m, {args.points} held-out points")
     print("grid[@focus]  nodes     MB    build_s | band [m]: max F / L / C error")
     for g in args.grids.split(","):
-        res, _, focus = g.partition("@")
+        res, _, at = g.partition("@")
         nf, nr = (int(x) for x in res.split("x"))
-        focus_m = float(focus) if focus else touchless.tables.DEFAULT_GRID["radial_focus"]
+        focus = float(at) if at else touchless.tables.DEFAULT_GRID["radial_focus"]  # fraction of r_min
         t0 = time.perf_counter()
         t = _core.build_table(s, r_min_m=args.r_min, r_max_m=args.r_max, n_face=nf, n_radial=nr,
-                              radial_focus=focus_m, threads=args.threads, heldout=0)
+                              radial_focus=focus, threads=args.threads, heldout=0)
         build = time.perf_counter() - t0
         e = errors(s, t, p)
         cells = []
         for lo, hi in zip(bands[:-1], bands[1:]):
             m = (r >= lo) & (r < hi)
             cells.append(f"{lo:g}-{hi:.0f}: {e['F'][m].max():.1e}/{e['L'][m].max():.1e}/{e['C'][m].max():.1e}")
-        print(f"{res}@{focus_m:g}".ljust(12) + f" {t.nodes:8d} {t.nbytes / 1e6:6.1f} {build:8.1f} | all: {e['F'].max():.1e}/{e['L'].max():.1e}/"
-              f"{e['C'].max():.1e} | " + " | ".join(cells), flush=True)
+        print(f"{res}@{focus:g}".ljust(12) + f" {t.nodes:8d} {t.nbytes / 1e6:6.1f} {build:8.1f} | "
+              f"all: {e['F'].max():.1e}/{e['L'].max():.1e}/{e['C'].max():.1e} | " + " | ".join(cells), flush=True)
 
 
 if __name__ == "__main__":

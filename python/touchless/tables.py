@@ -39,7 +39,8 @@ __all__ = ["BEM", "DEFAULT_GRID", "PREFIX", "build", "cache_dir", "ensure_table"
 #: Prefix of a tabulated truth_model value.
 PREFIX = "tabulated:"
 #: Default domain and resolution (docs/fields.md: the accuracy of this grid is measured there).
-DEFAULT_GRID: dict[str, Any] = {"r_min_m": 12.5, "r_max_m": 40.0, "n_face": 48, "n_radial": 24, "radial_focus": 0.5}
+DEFAULT_GRID: dict[str, Any] = {"r_min_m": 12.5, "r_max_m": 40.0, "n_face": 48, "n_radial": 24,
+                                "radial_focus": 0.5}
 _GRID_TYPES = {"r_min_m": float, "r_max_m": float, "n_face": int, "n_radial": int, "radial_focus": float}
 SUFFIX = ".tltab"
 #: The model name of the boundary-element truth ("tabulated:bem").
