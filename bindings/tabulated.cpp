@@ -158,8 +158,8 @@ void bind_tabulated(py::module_& m) {
         return TabulatedInteraction(t);
       },
       py::arg("scenario"), py::arg("r_min_m") = 12.5, py::arg("r_max_m") = 40.0, py::arg("n_face") = 48,
-      py::arg("n_radial") = 24, py::arg("radial_focus") = TableGrid{}.radial_focus, py::arg("threads") = 0, py::arg("progress") = nullptr,
-      py::arg("heldout") = 2000,
+      py::arg("n_radial") = 24, py::arg("radial_focus") = TableGrid{}.radial_focus, py::arg("threads") = 0,
+      py::arg("progress") = nullptr, py::arg("heldout") = 2000,
       "Builds the table of the scenario's truth (truth model from the true CM, servicer model\n"
       "of servicer_spheres, k_c) on `threads` threads (0: all); progress(done, total) is called\n"
       "about every 0.1 s. The held-out error on `heldout` random points is recorded.");
@@ -169,7 +169,8 @@ void bind_tabulated(py::module_& m) {
         const Eigen::Matrix3Xd P = table_node_positions(make_grid(r_min_m, r_max_m, n_face, n_radial, radial_focus));
         return RowsX3(P.transpose());
       },
-      py::arg("r_min_m"), py::arg("r_max_m"), py::arg("n_face"), py::arg("n_radial"), py::arg("radial_focus") = TableGrid{}.radial_focus,
+      py::arg("r_min_m"), py::arg("r_max_m"), py::arg("n_face"), py::arg("n_radial"),
+      py::arg("radial_focus") = TableGrid{}.radial_focus,
       "(nodes, 3) [m] node positions of a grid (from the target CM, in B), in the order of the\n"
       "values table_from_values and compose_table take");
   m.def(
@@ -247,7 +248,8 @@ void bind_tabulated(py::module_& m) {
         return hex_key(scenario_table_key(s, make_grid(r_min_m, r_max_m, n_face, n_radial, radial_focus)));
       },
       py::arg("scenario"), py::arg("r_min_m") = 12.5, py::arg("r_max_m") = 40.0, py::arg("n_face") = 48,
-      py::arg("n_radial") = 24, py::arg("radial_focus") = TableGrid{}.radial_focus, "The cache key of the scenario truth's table with this domain and resolution.");
+      py::arg("n_radial") = 24, py::arg("radial_focus") = TableGrid{}.radial_focus,
+      "The cache key of the scenario truth's table with this domain and resolution.");
   m.def(
       "check_truth_table", [](const Scenario& s) { scenario_tabulated_truth(s); }, py::arg("scenario"),
       "Reads Scenario.truth_table and checks its key against the scenario (ValueError naming the\n"

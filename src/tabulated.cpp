@@ -101,7 +101,8 @@ void validate_grid(const TableGrid& g, double contact_m, const std::string& fiel
   if (g.r_max_m > 1e6) detail::fail(field + ".r_max_m", g.r_max_m, "must be <= 1e6 m");
   // At most 0.99: closer to r_min, the outer cells would span most of the shell.
   if (!(g.radial_focus >= 0 && g.radial_focus <= 0.99))
-    detail::fail(field + ".radial_focus", g.radial_focus, "must be in [0, 0.99] (the focus as a fraction of r_min_m)");
+    detail::fail(field + ".radial_focus", g.radial_focus,
+                 "must be in [0, 0.99] (the focus as a fraction of r_min_m)");
   if (g.n_face < 4 || g.n_face > 256) detail::fail(field + ".n_face", g.n_face, "must be in 4..256 (cells along a cube-face edge)");
   if (g.n_radial < 3 || g.n_radial > 1024) detail::fail(field + ".n_radial", g.n_radial, "must be in 3..1024 (radial cells)");
   if (double(g.nodes()) * kTableStride * 8.0 > double(kMaxTableBytes))
