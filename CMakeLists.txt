@@ -67,6 +67,50 @@ endif()
 
 if(SKBUILD)
   add_subdirectory(bindings)
+  # Third-party license texts travel in the wheel, in touchless/_third_party_licenses/
+  # (docs/engine.md, "Licenses"): those of the shared libraries `auditwheel repair` copies into
+  # touchless.libs/ (SUNDIALS' CVODE and ARKODE, NLopt: Debian's copyright files of the packages
+  # that ship them, and the LGPL-2.1 text NLopt's file names for its Luksan part), and those of
+  # the header-only libraries compiled into _core (Eigen: Debian's copyright file, with the
+  # MPL-2.0 text; pybind11: its LICENSE). One not found warns and is left out.
+  set(_tl_dest touchless/_third_party_licenses)
+  set(_tl_readme "")
+  macro(_tl_license name)  # ARGN: globs, the first that matches is installed as `name`
+    set(_tl_found "")
+    foreach(_tl_glob ${ARGN})
+      file(GLOB _tl_match ${_tl_glob})
+      if(_tl_match AND NOT _tl_found)
+        list(GET _tl_match 0 _tl_found)
+      endif()
+    endforeach()
+    if(_tl_found)
+      install(FILES ${_tl_found} DESTINATION ${_tl_dest} RENAME ${name})
+      # A file of the build environment (pip's temporary one) is named by its distribution.
+      string(REGEX MATCH "[^/]+\\.dist-info/.*" _tl_from "${_tl_found}")
+      if(NOT _tl_from)
+        set(_tl_from "${_tl_found}")
+      endif()
+      string(APPEND _tl_readme "  ${name}, copied from ${_tl_from}\n")
+    else()
+      message(WARNING "third-party license text ${name} not found (${ARGN}): the wheel lacks it")
+    endif()
+  endmacro()
+  get_filename_component(_tl_pybind11_site "${pybind11_DIR}/../../../.." ABSOLUTE)
+  string(APPEND _tl_readme "Shared libraries in touchless.libs/ (next to this package):\n"
+                           "libsundials_cvode, libsundials_arkode (SUNDIALS):\n")
+  _tl_license(SUNDIALS-copyright /usr/share/doc/libsundials-cvode[0-9]*/copyright)
+  string(APPEND _tl_readme "libnlopt (NLopt; LGPL-2.1 is the text its copyright file names for src/algs/luksan/*):\n")
+  _tl_license(NLopt-copyright /usr/share/doc/libnlopt[0-9]*/copyright)
+  _tl_license(LGPL-2.1 /usr/share/common-licenses/LGPL-2.1)
+  string(APPEND _tl_readme "Header-only libraries compiled into touchless/_core:\n"
+                           "Eigen ${Eigen3_VERSION} (mostly MPL-2.0, as its file says; its source: Debian's libeigen3-dev or eigen.tuxfamily.org):\n")
+  _tl_license(Eigen-copyright /usr/share/doc/libeigen3-dev/copyright)
+  string(APPEND _tl_readme "pybind11:\n")
+  _tl_license(pybind11-LICENSE ${_tl_pybind11_site}/pybind11-*.dist-info/licenses/LICENSE
+                               ${_tl_pybind11_site}/pybind11-*.dist-info/LICENSE /usr/share/doc/pybind11-dev/copyright)
+  string(APPEND _tl_readme "touchless itself: BSD-3-Clause, LICENSE in the package's .dist-info/licenses/.\n")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/third_party_licenses/README "${_tl_readme}")
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/third_party_licenses/README DESTINATION ${_tl_dest})
 elseif(TOUCHLESS_FUZZ)
   add_subdirectory(tests/fuzz)
 else()
