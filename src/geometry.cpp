@@ -86,6 +86,10 @@ double keep_out_distance_m(const Scenario& s) {
   return s.keep_out_m > 0 ? s.keep_out_m : target_bounding_radius_m(s) + s.servicer_radius_m + kKeepOutMargin_m;
 }
 
+double hold_guidance_distance_m(const Scenario& s) {
+  return s.hold_distance_m > 0 ? s.hold_distance_m : 1.02 * keep_out_distance_m(s);
+}
+
 GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
   GeometryCheck g;
   g.target_bound_m = target_bounding_radius_m(s);
@@ -146,6 +150,12 @@ GeometryCheck check_geometry(const Scenario& s, const Vector6d* X_r) {
   if (s.hold_N_m && !(s.hold_N_m->norm() >= keep_out_distance_m(s)))
     throw InvalidInput("hold_N_m", to_str(s.hold_N_m->norm()) + " m",
                        "the hold point is inside the keep-out distance " + to_str(keep_out_distance_m(s)) + " m");
+  if (s.guidance == "hold" && s.hold_distance_m != 0 && !(s.hold_distance_m >= keep_out_distance_m(s)))
+    throw InvalidInput("hold_distance_m", to_str(s.hold_distance_m) + " m",
+                       "the hold distance is inside the keep-out distance " + to_str(keep_out_distance_m(s)) + " m");
+  if (s.guidance == "hold")
+    within_range(hold_guidance_distance_m(s), "hold_distance_m", to_str(hold_guidance_distance_m(s)) + " m",
+                 "the hold distance is");
   if (s.r0_H_m && !(s.r0_H_m->norm() > g.contact_m))
     throw InvalidInput("r0_H_m", to_str(s.r0_H_m->norm()) + " m",
                        "the initial servicer position is within the contact distance " + to_str(g.contact_m) + " m");

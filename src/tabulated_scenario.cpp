@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <sstream>
 
+#include "touchless/geometry.hpp"
 #include "touchless/mass.hpp"
 #include "touchless/orbit.hpp"
 #include "touchless/scenario.hpp"
@@ -92,7 +93,12 @@ void check_table_domain(const Scenario& s, const TableData& t, const Vector6d& X
     const double r = s.hold_N_m->norm();
     if (!(r >= lo_ref && r <= hi_ref)) refuse_reference("hold_N_m", detail::to_str(s.hold_N_m->transpose()), r);
   }
-  if (s.r0_H_m || s.hold_N_m) return;  // a transfer: guarded at every evaluation
+  if (s.guidance == "hold") {  // held at hold_guidance_distance_m after each slew
+    const double r = hold_guidance_distance_m(s);
+    if (!(r >= lo_ref && r <= hi_ref)) refuse_reference("hold_distance_m", detail::to_str(r) + " m", r);
+  }
+  // A transfer, or a hold from t = 0: guarded at every evaluation ("stall" flies X_r first).
+  if (s.r0_H_m || s.hold_N_m || (s.guidance == "hold" && s.replan_when == "always")) return;
   // The reference orbit over the run (one period without along-track drift), 200 samples a period.
   const double n = s.mean_motion_rad_s, period = 2 * kPi / n;
   const double span = X_r[2] == 0 ? std::min(s.hours * 3600.0, period) : s.hours * 3600.0;  // X_r[2]: x_off

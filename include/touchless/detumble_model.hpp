@@ -200,16 +200,28 @@ class DetumbleModel {
                          MinorAxisEnergyLaw{s.law_transverse_weight, principal.eigenvectors()});
     }
     if (s.hold_N_m && s.relative_motion == RelativeMotion::Orbit) {
-      hold_ = true;
       Eigen::Vector3d r, v;
       lroe_to_rv(X_r_, n_, 0.0, r, v);
-      hold_p0_N_ = s.r0_H_m ? *s.r0_H_m : r;  // H = N at t = 0
-      hold_p1_N_ = *s.hold_N_m;
-      hold_T_s_ = s.hold_slew_h * 3600.0;
-      const double wc = s.hold_bandwidth_n * n_;
-      hold_kp_ = wc * wc, hold_kd_ = 2.0 * wc;
+      set_hold(0.0, s.r0_H_m ? *s.r0_H_m : r, *s.hold_N_m);  // H = N at t = 0
     }
   }
+
+  //! Holds the servicer at p1_N [m] (in N, from the target CM) from t0_s [s] on, slewing from
+  //! p0_N over hold_slew_h (Scenario::hold_N_m at t = 0; guidance "hold" at every re-plan).
+  //! The right-hand side changes: the event loop restarts the integrator after it.
+  void set_hold(double t0_s, const Eigen::Vector3d& p0_N, const Eigen::Vector3d& p1_N) {
+    hold_ = true;
+    hold_t0_s_ = t0_s;
+    hold_p0_N_ = p0_N;
+    hold_p1_N_ = p1_N;
+    hold_T_s_ = s_.hold_slew_h * 3600.0;
+    const double wc = s_.hold_bandwidth_n * n_;
+    hold_kp_ = wc * wc, hold_kd_ = 2.0 * wc;
+  }
+  //! The hold point in N [m] the servicer is flown to (zero: none, the reference orbit).
+  Eigen::Vector3d hold_point_N() const { return hold_ ? hold_p1_N_ : Eigen::Vector3d::Zero(); }
+  //! The control interaction (about the CM the controller believes in), for the planner.
+  const Control& control() const { return control_; }
 
   //! The hold reference in H at t (Scenario::hold_N_m): the point p_N(t) slewing from the
   //! start to the hold point (smoothstep in time; direction along the great circle, distance
@@ -218,7 +230,7 @@ class DetumbleModel {
   //! absorbs it).
   void hold_reference(double t, Eigen::Vector3d& r, Eigen::Vector3d& v, Eigen::Vector3d& a) const {
     const auto at = [&](double tt) -> Eigen::Vector3d {
-      double x = std::clamp(tt / hold_T_s_, 0.0, 1.0);
+      double x = std::clamp((tt - hold_t0_s_) / hold_T_s_, 0.0, 1.0);
       x = x * x * (3 - 2 * x);
       const double r0 = hold_p0_N_.norm(), r1 = hold_p1_N_.norm();
       const Eigen::Vector3d u0 = hold_p0_N_ / r0, u1 = hold_p1_N_ / r1;
@@ -501,9 +513,9 @@ class DetumbleModel {
   double mass_factor_;
   Eigen::Vector3d cm_error_B_;
   bool feedforward_is_truth_ = false;
-  bool hold_ = false;  // Scenario::hold_N_m
+  bool hold_ = false;  // Scenario::hold_N_m, or guidance "hold" once planned
   Eigen::Vector3d hold_p0_N_ = Eigen::Vector3d::Zero(), hold_p1_N_ = Eigen::Vector3d::Zero();
-  double hold_T_s_ = 1.0, hold_kp_ = 0, hold_kd_ = 0;
+  double hold_t0_s_ = 0, hold_T_s_ = 1.0, hold_kp_ = 0, hold_kd_ = 0;
   ScenarioLaw law_;
   Eigen::Vector3d principal_ = Eigen::Vector3d::Zero();
   double T0_J_ = 0;

@@ -47,6 +47,9 @@ inline constexpr double kKeepOutMargin_m = 1.28;
 //! [m] The keep-out distance in use: Scenario::keep_out_m, or for 0 the contact distance
 //! (target bounding sphere + servicer radius) + kKeepOutMargin_m.
 double keep_out_distance_m(const Scenario& s);
+//! [m] The hold distance of guidance "hold": Scenario::hold_distance_m, or for 0 1.02 times
+//! the keep-out distance (the margin keeps the held servicer's small excursions outside it).
+double hold_guidance_distance_m(const Scenario& s);
 
 //! Minimum of |r_H(t)| [m] over 0 <= t <= duration_s on the LROE reference X (eq 12);
 //! t_min_s receives where. One period suffices when x_off = 0 (no along-track drift).

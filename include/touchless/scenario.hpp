@@ -136,6 +136,16 @@ struct Scenario {
   std::optional<Eigen::Vector3d> hold_N_m;
   double hold_slew_h = 6.0;       //!< [h] duration of the slew to the hold point
   double hold_bandwidth_n = 100.0;  //!< closed-loop natural frequency of the hold feedback [multiples of n]
+  //! "orbit" (DEFAULT): the reference orbit X_r flown by the LROE feedback, or the fixed hold_N_m;
+  //! "hold": held by thrust at the reach map's maximum at hold_distance_m, re-planned by the
+  //! event loop at t = 0 and every replan_h on the current state (guidance.hpp, docs/model.md §10.5).
+  std::string guidance = "orbit";
+  double replan_h = 4.0;               //!< [h] re-plan period of guidance "hold"
+  //! "always": every re-plan; "stall": fly X_r until I_d / I_min <= hold_stall_ratio, then hold.
+  std::string replan_when = "always";
+  double hold_distance_m = 0.0;        //!< [m] hold distance of guidance "hold" (0: 1.02 x the keep-out)
+  int hold_directions = 200;           //!< directions of the reach map (Fibonacci sphere in N)
+  double hold_stall_ratio = 2.0;       //!< I_d / I_min at or below which the spin counts as stalled
   double keep_out_m = 0.0;  //!< [m] smallest allowed separation, > contact (0: contact + 1.28 m, geometry.hpp)
   double hours = 240.0;
   double output_dt_s = 60.0;
@@ -277,6 +287,19 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("hold_slew_h", &S::hold_slew_h, "[h] duration of the slew to hold_N_m, in (0, 1000]");
   v("hold_bandwidth_n", &S::hold_bandwidth_n,
     "natural frequency of the hold feedback in multiples of the mean motion n (critically damped), in [1, 1000]");
+  v("guidance", &S::guidance,
+    "'orbit' (DEFAULT): the reference orbit X_r flown by the LROE feedback (the paper), or the fixed hold_N_m;\n"
+    "'hold': held by thrust at the direction of the largest reach at hold_distance_m, re-planned at t = 0 and\n"
+    "every replan_h on the current spin state, slewing there over hold_slew_h (docs/model.md §10.5)");
+  v("replan_h", &S::replan_h, "[h] re-plan period of guidance 'hold', in (0, 1e4]");
+  v("replan_when", &S::replan_when,
+    "'always' (DEFAULT): guidance 'hold' re-plans at every replan_h; 'stall': it flies X_r until the spin is\n"
+    "mostly about the minor axis (I_d / I_min <= hold_stall_ratio at a re-plan time), then holds");
+  v("hold_distance_m", &S::hold_distance_m,
+    "[m] hold distance of guidance 'hold', at least the keep-out distance; 0 (DEFAULT): 1.02 x the keep-out");
+  v("hold_directions", &S::hold_directions, "directions in N of guidance 'hold''s reach map, in [1, 20000]");
+  v("hold_stall_ratio", &S::hold_stall_ratio,
+    "I_d / I_min at or below which guidance 'hold' aims at the minor-axis part of the rate, in [1, 1e3]");
   v("keep_out_m", &S::keep_out_m,
     "[m] keep-out distance: the re-planned orbits keep |r| >= it; it must exceed the contact distance\n"
     "(target bounding sphere + servicer radius); 0 (DEFAULT): the contact distance + 1.28 m (12.5 m for the\n"

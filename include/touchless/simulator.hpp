@@ -45,6 +45,7 @@ struct RunStats {
   long charging_reused = 0;              //!< switch transitions reused (Scenario::charging_reuse_rtol)
   long charging_window_restarts = 0;     //!< restarts where an averaged window closed without a switch
   double min_separation_m = 0;           //!< [m] smallest |r| on the output grid and at the switches
+  long replans = 0;                      //!< hold points chosen by guidance "hold"
 };
 
 //! The fields of RunStats (fields.hpp): v(name, member, doc); Result.stats in Python.
@@ -83,6 +84,7 @@ void visit_members(FieldTag<RunStats>, V&& v) {
     "restarts where an averaged transition window closed without a switch (charging_transitions 'averaged')");
   v("min_separation_m", &S::min_separation_m,
     "[m] smallest servicer-to-target-CM distance on the output grid and at the switches (compare keep_out_m)");
+  v("replans", &S::replans, "hold points chosen by guidance 'hold' (t = 0 and the re-plans that moved it)");
 }
 
 //! Time histories on the output grid (docs/model.md §3-§4) and run statistics.
@@ -104,6 +106,8 @@ struct Result {
   //! [V] the potentials the controller read (Scenario::sensing_*): the achieved ones times
   //! 1 + the relative error of the last reading before the sample; exact readings: achieved.
   Eigen::VectorXd phi_S_read_V, phi_T_read_V;
+  //! [m] the hold point in N the servicer is flown to (hold_N_m or guidance "hold"); zero: none.
+  Series3 hold_N_m;
   //! [s] transition time of each charging propagation (start and every switch; charging on):
   //! first time after which both potentials stay within 1 % of the swing; -1: not settled.
   Eigen::VectorXd charging_transition_s;
@@ -146,6 +150,8 @@ void visit_arrays(V&& v) {
   v("phi_T_read", "phi_T_read_V", &R::phi_T_read_V, A::Samples, "", "V",
     "target potential as the controller read it (sensing_*; exact: phi_T_achieved)");
   v("dV", "dV_m_s", &R::dV_m_s, A::Samples, "", "m/s", "accumulated thrust Delta-V");
+  v("hold_N", "hold_N_m", &R::hold_N_m, A::Samples, "x y z", "m",
+    "hold point in N the servicer is flown to (hold_N_m or guidance 'hold'; zero: the reference orbit)");
   v("X", "X_m", &R::X_m, A::Samples, "A1 A2 x_off y_off B1 B2", "m",
     "osculating LROE [A1, A2, x_off, y_off, B1, B2] (eq 13)");
   v("X_r", "X_r_m", &R::X_r_m, A::Once, "A1 A2 x_off y_off B1 B2", "m", "reference LROE (eq 13)");

@@ -11,6 +11,7 @@
 #include <exception>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,6 +19,8 @@
 #include "touchless/charging.hpp"
 #include "touchless/sensing.hpp"
 #include "touchless/detumble_model.hpp"
+#include "touchless/geometry.hpp"
+#include "touchless/guidance.hpp"
 #include "touchless/integrator.hpp"
 #include "touchless/simulator.hpp"
 
@@ -37,6 +40,9 @@ class Simulator final : public Callbacks {
     charging_ = s_.charging && s_.potentials_on;
     averaged_ = charging_ && s_.charging_transitions == "averaged";
     if (charging_) setup_charging();
+    if (s_.guidance == "hold")
+      planner_.emplace(model_.inertia(), hold_guidance_distance_m(s_), s_.hold_directions, s_.hold_stall_ratio,
+                       s_.phi_max_V, s_.phi_T_V);
   }
 
   void f_full(double t, const State& y, State& f) override {
@@ -81,6 +87,7 @@ class Simulator final : public Callbacks {
         model_.sensing_error = readings_.read(0.0);
       }
       model_.start(y);
+      if (planner_) replan(0.0, y, res);
       model_.sign = s_.potentials_on ? model_.optimal_sign(0.0, y) : 1.0;
     } catch (const std::exception& e) {
       // The first evaluation of the control model (found by fuzz_simulate: a reference orbit
@@ -118,6 +125,7 @@ class Simulator final : public Callbacks {
     double t = 0.0;
     double next_sample = sampled ? s_.control_period_s : std::numeric_limits<double>::infinity();
     double dwell_end = -1.0;
+    double next_replan = planner_ && s_.replan_h * 3600.0 < tf * (1 - 1e-12) ? s_.replan_h * 3600.0 : kInf;
     auto last_progress = Clock::now();
     auto fail = [&](const std::string& why) {
       finish(res, k, integ, wall0);
@@ -166,7 +174,7 @@ class Simulator final : public Callbacks {
       const double tout = std::min(double(k) * s_.output_dt_s, tf);
       // An averaged charging window ends at the dwell end or the next sample (the same instant),
       // or, for the one opened at t = 0, at its own end.
-      const double t_event = std::min(in_dwell_ ? dwell_end : next_sample, window_end_);
+      const double t_event = std::min({in_dwell_ ? dwell_end : next_sample, window_end_, next_replan});
       // Events and output times closer than eps are one instant: asking the integrator for
       // a time a few ulps past where it stopped fails (CV_TOO_CLOSE).
       const double eps = 1e-9 * std::max(1.0, std::abs(tout));
@@ -222,12 +230,18 @@ class Simulator final : public Callbacks {
           next_sample += s_.control_period_s;
           if (model_.decided_sign(t, y) != model_.sign) switch_now(t, y);
         }
-        if (window_closed && res.stats.restarts == restarts0) {
+        // Guidance "hold": a re-plan changes the reference (and so the right-hand side).
+        const bool replanned = t >= next_replan - eps && replan(t, y, res);
+        if (t >= next_replan - eps) {
+          next_replan += s_.replan_h * 3600.0;
+          if (next_replan >= tf * (1 - 1e-12)) next_replan = kInf;  // none at the final time
+        }
+        if ((window_closed || replanned) && res.stats.restarts == restarts0) {
           const auto r0 = Clock::now();
           integ.restart(t, y);
           res.stats.restart_wall_s += seconds_since(r0);
           ++res.stats.restarts;
-          ++res.stats.charging_window_restarts;
+          if (window_closed) ++res.stats.charging_window_restarts;
         }
       }
       // Budgets and progress, checked on the output grid.
@@ -259,6 +273,20 @@ class Simulator final : public Callbacks {
     finish(res, k, integ, wall0);
     res.completed = true;
     return res;
+  }
+
+  //! Guidance "hold" at (t, y): plans on the current spin state and slews from the current
+  //! position to the new hold point; with replan_when "stall" only once the spin is stalled.
+  //! False when it left the reference as it was.
+  bool replan(double t, const State& y, Result& res) {
+    const Quat q = normalized(Quat(y.segment<4>(Idx::quat)));
+    const Eigen::Vector3d w = y.segment<3>(Idx::omega);
+    if (s_.replan_when == "stall" && !planner_->stalled(w)) return false;
+    const HoldPlan p = planner_->plan(model_.control(), q, w);
+    const Eigen::Vector3d p0_N = dcm_NH(cos_sin(s_.mean_motion_rad_s * t)) * y.segment<3>(Idx::r);
+    model_.set_hold(t, p0_N, p.hold_N_m);
+    ++res.stats.replans;
+    return true;
   }
 
   //! The charging System of the scenario (docs/charging.md "In the engine"): plasma preset,
@@ -466,6 +494,7 @@ class Simulator final : public Callbacks {
     r.phi_T_achieved_V.resize(n);
     r.phi_S_read_V.resize(n);
     r.phi_T_read_V.resize(n);
+    r.hold_N_m.resize(n, 3);
   }
   static void truncate(Result& r, long n) {
     r.t_s.conservativeResize(n);
@@ -482,6 +511,7 @@ class Simulator final : public Callbacks {
     r.phi_T_achieved_V.conservativeResize(n);
     r.phi_S_read_V.conservativeResize(n);
     r.phi_T_read_V.conservativeResize(n);
+    r.hold_N_m.conservativeResize(n, 3);
   }
   void note_separation(Result& r, const State& y) const {
     const double d = s_.relative_motion == RelativeMotion::FixedInertial ? s_.fixed_offset_N_m.norm()
@@ -515,6 +545,7 @@ class Simulator final : public Callbacks {
     r.phi_T_read_V[k] = r.phi_T_achieved_V[k] * (1.0 + model_.sensing_error[1]);
     r.dV_m_s[k] = y[Idx::dv];
     r.X_m.row(k) = rv_to_lroe(rH, vH, model_.mean_motion(), t).transpose();
+    r.hold_N_m.row(k) = model_.hold_point_N().transpose();
   }
   void finish(Result& r, long k, const Integrator& integ, Clock::time_point wall0) {
     if (charging_ && model_.achieved.on && k > 0) book_hold_energy(r.t_s[k - 1], r);
@@ -530,6 +561,7 @@ class Simulator final : public Callbacks {
   DetumbleModel<Truth, Control> model_;
   bool in_dwell_ = false;
   ReadingErrors readings_;
+  std::optional<HoldPlanner> planner_;  // guidance "hold"
 
   // Charging in the loop (Scenario::charging).
   static constexpr double kChargingAtol_V = 1e-3;  // [V] absolute tolerance of the propagations

@@ -241,6 +241,12 @@ class Scenario:
     hold_N_m: np.ndarray | None
     hold_slew_h: float
     hold_bandwidth_n: float
+    guidance: str
+    replan_h: float
+    replan_when: str
+    hold_distance_m: float
+    hold_directions: int
+    hold_stall_ratio: float
     keep_out_m: float
     omega0_deg_s: np.ndarray
     omega_sat_deg_s: float

@@ -13,10 +13,13 @@ run that flies it.
 - :func:`plan_impulse` - the natural orbit through the servicer's position, one impulse
   away, with the largest mean reach among those that never enter the keep-out.
 - :func:`replanned_run` - a run in segments, each starting where the previous one ended
-  (Scenario.r0_H_m, v0_H_m_s): the servicer held by thrust at the direction of the largest
-  reach (Scenario.hold_N_m, ``transfer="hold"``: the guidance that detumbles every tumble of
-  the study, docs/model.md §10.5), or moved between natural orbits by impulses or by the
-  LROE feedback. Delta-V, switches and the smallest separation are summed over the segments.
+  (Scenario.r0_H_m, v0_H_m_s): the servicer moved between natural orbits by impulses or by
+  the LROE feedback. Delta-V, switches and the smallest separation are summed over the segments.
+
+The held guidance (the servicer held by thrust at the direction of the largest reach, the
+guidance that detumbles every tumble of the study, docs/model.md §10.5) is not here: it is
+``Scenario.guidance = "hold"``, re-planned by the engine's own event loop (guidance.hpp), so
+that nothing restarts at a re-plan and its Result is a whole one.
 
 The control model's torque about the CM is what the maps use: they say what the controller
 can do with what it believes, not what the truth would do.
@@ -207,7 +210,6 @@ class Plan:
     alternatives: list[np.ndarray] = field(default_factory=list)
     transfer_min_separation_m: float = math.nan  #: [m] on the checked transfer (replanned_run)
     dv_m_s: float = 0.0  #: [m/s] the impulse onto the orbit (plan_impulse)
-    hold_N_m: np.ndarray | None = None  #: [m] the hold point in the segment's N (transfer "hold")
     v_new_H_m_s: np.ndarray | None = None  #: [m/s] the velocity after the impulse (plan_impulse)
 
 
@@ -470,8 +472,6 @@ def replanned_run(
     when: str = "always",
     transfer: str = "impulse",
     segment_h: float = 12.0,
-    slew_h: float = 3.0,
-    directions: int = 200,
     stall_ratio: float = 1.1,
     seed: int = 0,
     progress: Callable[[float, float], Any] | None = None,
@@ -484,17 +484,15 @@ def replanned_run(
     when = 'stall': the scenario's own orbit (the paper's guidance) is flown, in segments of
     segment_h hours, until the state is a minor-axis spin (I_d / I_min <= stall_ratio); then,
     and every replan_h hours after, the orbit is planned on the current state.
-    transfer = 'hold': each plan picks the direction of the largest reach at the approach
-    distance (the reach map's maximum: the bound for a servicer at that distance) and holds
-    the servicer there by thrust (Scenario.hold_N_m), slewing to it over slew_h along the
-    sphere. transfer = 'impulse' (default): each plan after the first is :func:`plan_impulse`, one
+    transfer = 'impulse' (default): each plan after the first is :func:`plan_impulse`, one
     impulse onto a natural orbit through the servicer's position that never enters the
     keep-out (passively safe; the impulse is added to the Delta-V). transfer = 'feedback':
     :func:`plan_orbit` at approach_m (one distance, or several to try: the best mean reach
     whose transfer is safe wins), flown by the LROE feedback and checked first with the engine
     over the next 48 h (potentials off: the same path when the control model is the truth); a
     plan none of whose candidates is safe keeps the orbit. The paper's LROE feedback moves
-    between orbits slowly and with in-plane excursions (docs/model.md §10.4)."""
+    between orbits slowly and with in-plane excursions (docs/model.md §10.4). The held
+    guidance is Scenario.guidance = 'hold' (the engine re-plans it), not a transfer here."""
     import time
 
     from .scenarios import scenario
@@ -504,12 +502,17 @@ def replanned_run(
             raise ValueError(f"{name} = {v!r}: must be positive and finite")
     if when not in ("always", "stall"):
         raise ValueError(f"when = {when!r}: 'always' or 'stall'")
-    if transfer not in ("impulse", "feedback", "hold"):
-        raise ValueError(f"transfer = {transfer!r}: 'impulse', 'feedback' or 'hold'")
+    if transfer == "hold":
+        raise ValueError("transfer = 'hold': the held guidance is a scenario field now, "
+                         "touchless.scenario(..., guidance='hold'), re-planned by the engine's event loop")
+    if transfer not in ("impulse", "feedback"):
+        raise ValueError(f"transfer = {transfer!r}: 'impulse' or 'feedback'")
     if not (stall_ratio >= 1 and math.isfinite(stall_ratio)):
         raise ValueError(f"stall_ratio = {stall_ratio!r}: must be >= 1")
     if s.relative_motion != "orbit":
         raise ValueError(f"relative_motion = {s.relative_motion!r}: the re-planned run needs 'orbit'")
+    if s.guidance != "orbit":
+        raise ValueError(f"guidance = {s.guidance!r}: the re-planned run flies natural orbits ('orbit')")
     approaches: list[float | None] = (
         [None] if approach_m is None else [float(approach_m)] if isinstance(approach_m, int | float) else
         [float(a) for a in approach_m]
@@ -521,7 +524,6 @@ def replanned_run(
     w = np.asarray(s.omega0_BN_B_rad_s, dtype=float)
     r0 = v0 = None
     X_ref: np.ndarray | None = None  # the reference in the current segment's frame
-    hold_N: np.ndarray | None = None  # the hold point in the current segment's frame
     last_plan_s = -math.inf
     t_done, dv_done = 0.0, 0.0
     out = ReplannedResult(np.zeros(0), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), scenario=s)
@@ -532,19 +534,7 @@ def replanned_run(
         due = t_done - last_plan_s >= replan_h * 3600.0 * (1 - 1e-9)
         plan_now = due and (when == "always" or stalled)
         seg_s = min((replan_h if when == "always" else segment_h) * 3600.0, total_s - t_done)
-        if plan_now and transfer == "hold":
-            d_hold = float(approaches[0]) if approaches[0] is not None else 1.02 * s.keep_out_distance_m()
-            w_plan = w
-            if dynamic_inertia_ratio(s, w) <= stall_ratio:
-                # Mostly a minor-axis spin: aim at its rate. The transverse rates left are
-                # small and are drained anywhere; aimed at, they are only re-excited.
-                w_plan = minor_axis_part(s, w)
-            obj = _OrbitObjective(s, q, w_plan, d_hold, directions, 8, map_samples=45)
-            j_best = int(np.argmax(obj.R[0]))
-            hold_N = d_hold * obj.grid[j_best]
-            out.plans.append(Plan(np.zeros(6), float(obj.R[0, j_best]), d_hold, d_hold, directions, hold_N_m=hold_N))
-            out.plan_times_h.append(t_done / 3600.0)
-        elif plan_now and transfer == "impulse" and r0 is not None:
+        if plan_now and transfer == "impulse" and r0 is not None:
             plan = plan_impulse(s, q, w, r0, v0, seed=seed + k)
             if plan.v_new_H_m_s is not None:  # an impulse onto a better, passively safe orbit
                 v0 = plan.v_new_H_m_s
@@ -575,8 +565,6 @@ def replanned_run(
         }
         if X_ref is not None:
             overrides.update(orbit="custom", X_r_m=X_ref.tolist())
-        if hold_N is not None:
-            overrides.update(hold_N_m=hold_N.tolist(), hold_slew_h=slew_h)
         try:
             seg = scenario(s, **overrides)
         except ValueError as e:  # e.g. the servicer ended a segment inside the contact distance
@@ -599,8 +587,6 @@ def replanned_run(
             break
         tau = float(r.t[-1])
         X_ref = _shift_lroe(np.asarray(r.X_r, dtype=float), n, tau)  # the same orbit, next frame
-        if hold_N is not None:  # the same inertial point in the next segment's frame
-            hold_N = _dcm_NH(n * tau).T @ hold_N
         C_BN = dcm_BN(np.asarray(r.quat_BN)[-1]) @ _dcm_NH(n * tau)
         q, w = _quat_from_dcm(C_BN), np.asarray(r.omega_BN_B)[-1].copy()
         r0, v0 = np.asarray(r.r_H)[-1].copy(), np.asarray(r.v_H)[-1].copy()
@@ -616,3 +602,71 @@ def replanned_run(
     out.omega_BN_B, out.r_H, out.dV = np.concatenate(ws), np.concatenate(rs), np.concatenate(dvs)
     out.wall_s = time.perf_counter() - t0
     return out
+
+
+# --- The per-state bound (docs/model.md §10.7) -------------------------------------------
+
+
+def truth_interaction(s: Scenario) -> _core.MsmInteraction:
+    """The truth's MSM model of scenario s about the true CM (one servicer sphere): the model
+    the bound's torque authority is taken from. Explicit truth models and Table 3's 1-3
+    spheres; other truths (generated, tabulated, a polarisable servicer) raise ValueError."""
+    cm = np.asarray(s.mass_properties().cm_B_m, dtype=float)
+    if int(s.servicer_spheres) != 1:
+        raise ValueError(f"servicer_spheres = {s.servicer_spheres!r}: the bound needs the one-sphere servicer")
+    if str(s.truth_table):
+        raise ValueError(f"truth_table = {s.truth_table!r}: the bound needs an MSM truth")
+    if s.truth_model is not None:
+        radii = np.asarray(s.truth_model["radius_m"], dtype=float)
+        pos = np.asarray(s.truth_model["position_O_m"], dtype=float) - cm
+    elif s.target == "box-and-panel" and int(s.truth_spheres) <= 3:
+        radii, pos = _core.msm_model(int(s.truth_spheres), cm)
+    else:
+        raise ValueError(f"truth_spheres = {s.truth_spheres!r}: the bound needs Table 3's model or truth_model")
+    return _core.MsmInteraction(np.asarray(radii), np.asarray(pos), float(s.servicer_radius_m), float(s.k_c))
+
+
+def torque_authority(s: Scenario, *, directions: int = 4000, radii: Sequence[float] = (1.0, 1.02, 1.05, 1.1, 1.2,
+                                                                                          1.4, 1.7, 2.0, 3.0),
+                     margin: float = 1.05) -> float:
+    """[N m] An upper bound on |L_T|, the truth's torque on the target about its CM, for any
+    servicer position at or beyond the keep-out distance d_k and any servicer potential
+    |phi_S| <= phi_max (the target at phi_T_V): the largest |L_T| on ``directions`` Fibonacci
+    directions in B at the distances radii x d_k and at phi_S = +-phi_max (|L| is convex in
+    phi_S, so its maximum is at an end), times ``margin`` for the gaps of the grid. The
+    torque falls with distance (checked: the largest value must lie well inside the radii)."""
+    from .studies._common import fibonacci_sphere
+
+    it = truth_interaction(s)
+    d_k = float(s.keep_out_distance_m())
+    phi_S, phi_T = float(s.phi_max_V), float(s.phi_T_V)
+    grid = fibonacci_sphere(directions)
+    best = np.zeros(len(radii))
+    for a, f in enumerate(radii):
+        for u in grid:
+            e = it.evaluate(f * d_k * u, phi_S, phi_T)
+            best[a] = max(best[a], float(np.linalg.norm(e.torque(phi_S, phi_T))),
+                          float(np.linalg.norm(e.torque(-phi_S, phi_T))))
+    if not best[-1] < 0.5 * best.max():
+        raise ValueError(f"radii = {list(radii)}: the torque does not fall off within them ({best.tolist()})")
+    return margin * float(best.max())
+
+
+def detumble_time_bound_h(s: Scenario, omega_BN_B: Any, L_max_N_m: float, level: float = 1e-2) -> float:
+    """[h] A lower bound on the time any guidance needs to bring T/T0 to ``level`` from the
+    rate omega_BN_B [rad/s] (B) with torques |L| <= L_max_N_m (:func:`torque_authority`):
+    d|H|/dt >= -|L| and |H| <= sqrt(2 T I_max) give t >= (|H0| - sqrt(2 level T0 I_max)) / L_max;
+    dT/dt = omega . L >= -sqrt(2 T / I_min) |L| gives t >= (1 - sqrt(level)) sqrt(2 I_min T0) / L_max.
+    The larger of the two (both hold for every run)."""
+    if not (0 < level < 1):
+        raise ValueError(f"level = {level!r}: must be in (0, 1)")
+    if not (L_max_N_m > 0 and math.isfinite(L_max_N_m)):
+        raise ValueError(f"L_max_N_m = {L_max_N_m!r}: must be positive and finite")
+    inertia = np.asarray(s.mass_properties().inertia_cm_B_kg_m2, dtype=float)
+    lam = np.linalg.eigvalsh(inertia)
+    w = np.asarray(omega_BN_B, dtype=float)
+    H0 = float(np.linalg.norm(inertia @ w))
+    T0 = 0.5 * float(w @ inertia @ w)
+    t_H = (H0 - math.sqrt(2 * level * T0 * lam[2])) / L_max_N_m
+    t_T = (1 - math.sqrt(level)) * math.sqrt(2 * lam[0] * T0) / L_max_N_m
+    return max(t_H, t_T) / 3600.0

@@ -200,6 +200,20 @@ const std::vector<Set>& law_setters() {
   return table;
 }
 
+//! The held guidance's fields (guidance.hpp): a fourth table, after the third, so that the
+//! committed corpus keeps decoding as before.
+const std::vector<Set>& guidance_setters() {
+  static const std::vector<Set> table = {
+      [](Scenario& s, FuzzedDataProvider& p) { s.guidance = pick(p, {"orbit", "hold", "teleport"}); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.replan_h = value(p, -1, 300); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.replan_when = pick(p, {"always", "stall", "never"}); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.hold_distance_m = value(p, -1, 60); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.hold_directions = p.ConsumeIntegralInRange<int>(-2, 30000); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.hold_stall_ratio = value(p, 0, 2000); },
+  };
+  return table;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -228,6 +242,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int law_changes = p.remaining_bytes() > 0 ? p.ConsumeIntegral<unsigned char>() % 8 : 0;
   for (int c = 0; c < law_changes && p.remaining_bytes() > 0; ++c)
     laws[p.ConsumeIntegral<unsigned char>() % laws.size()](s, p);
+  const auto& guides = guidance_setters();
+  const int guide_changes = p.remaining_bytes() > 0 ? p.ConsumeIntegral<unsigned char>() % 6 : 0;
+  for (int c = 0; c < guide_changes && p.remaining_bytes() > 0; ++c)
+    guides[p.ConsumeIntegral<unsigned char>() % guides.size()](s, p);
   s.max_wall_s = kWallBudget_s;
   if (std::getenv("TOUCHLESS_FUZZ_DUMP")) dump(s);  // the decoded scenario, to reproduce a finding
 

@@ -65,6 +65,8 @@ SPECIAL = {
     "switch_hysteresis": 0.05,
     "r0_H_m": [0.0, 20.0, 0.0],
     "hold_N_m": [0.0, 15.0, 0.0],
+    "guidance": "hold",
+    "replan_when": "stall",
     "v0_H_m_s": [1e-3, 0.0, 0.0],
     "truth_table": _default_truth_table(),
 }
@@ -136,7 +138,7 @@ def _toml_value(v):
 #: Fields whose test value excludes another's: the cylinder excludes offset_mass = x-edge, the
 #: Sun direction the fixed sunlit areas, the initial relative state the fixed-inertial motion,
 #: the default truth's table every other truth.
-_OWN_FILE = ("target", "charging_sun_N", "r0_H_m", "v0_H_m_s", "hold_N_m", "truth_table")
+_OWN_FILE = ("target", "charging_sun_N", "r0_H_m", "v0_H_m_s", "hold_N_m", "truth_table", "guidance")
 
 
 def test_every_scenario_field_is_reachable_from_toml_and_sweeps(tmp_path):

@@ -130,23 +130,50 @@ def test_minor_axis_part_and_the_inertia_ratio():
 
 
 def test_held_guidance_keeps_the_keep_out_and_counts_its_thrust():
-    s = touchless.scenario("fig8", hours=16, potential_law="minor-axis-energy")
-    r = guidance.replanned_run(s, replan_h=8, segment_h=8, transfer="hold", approach_m=12.75)
+    s = touchless.scenario("fig8", hours=16, potential_law="minor-axis-energy", guidance="hold", replan_h=8,
+                           hold_distance_m=12.75, hold_slew_h=3)
+    r = touchless.run(s, progress=False)
     assert r.completed, r.error
-    assert len(r.plans) == 2 and r.plan_times_h == [0.0, 8.0]
-    assert r.min_separation_m >= s.keep_out_distance_m()
-    assert r.min_separation_m == pytest.approx(12.75, rel=1e-3)  # the slew from 17.5 m ends on the sphere
+    assert r.stats["replans"] == 2  # t = 0 and 8 h
+    # The hold point changes once, at the sample after 8 h, and has the hold distance.
+    changed = np.flatnonzero(np.linalg.norm(np.diff(r.hold_N, axis=0), axis=1) > 0)
+    assert changed.size <= 1 and all(r.t[i] == 8 * 3600 for i in changed)
+    assert np.allclose(np.linalg.norm(r.hold_N, axis=1), 12.75)
+    assert r.stats["min_separation_m"] >= s.keep_out_distance_m()
+    assert r.stats["min_separation_m"] == pytest.approx(12.75, rel=1e-3)  # the slew from 17.5 m ends on the sphere
     assert r.dV[-1] > r.dV[len(r.dV) // 2] > 0
     assert r.T[-1] < r.T[0]
     with pytest.raises(ValueError, match="transfer"):
-        guidance.replanned_run(s, transfer="teleport")
+        guidance.replanned_run(touchless.scenario("fig8", hours=1), transfer="teleport")
+    with pytest.raises(ValueError, match="guidance='hold'"):
+        guidance.replanned_run(touchless.scenario("fig8", hours=1), transfer="hold")
+    with pytest.raises(ValueError, match="replan_h"):
+        touchless.scenario(s, replan_h=0.0)
+
+
+def test_held_guidance_saves_loads_and_runs_from_a_file(tmp_path):
+    """The held guidance is a scenario field: a TOML file selects it, `touchless run` runs it,
+    and its Result (hold_N included) saves to HDF5 and loads back."""
+    import subprocess
+    import sys
+
+    f = tmp_path / "held.toml"
+    f.write_text('preset = "fig8-lf"\nhours = 2.0\nguidance = "hold"\nreplan_h = 1.0\nhold_slew_h = 0.5\n')
+    out = subprocess.run([sys.executable, "-m", "touchless", "run", str(f), "--out", str(tmp_path / "o"),
+                          "--no-progress"], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    saved = sorted((tmp_path / "o").glob("*.h5"))
+    assert saved, list((tmp_path / "o").iterdir())
+    r = touchless.load(saved[0])
+    assert r.scenario.guidance == "hold" and r.stats["replans"] == 2
+    assert np.allclose(np.linalg.norm(r.hold_N, axis=1), 1.02 * r.scenario.keep_out_distance_m())
 
 
 @pytest.mark.parametrize("name", ["hold", "hold-15", "hold-stall", "axis-law", "replan"])
 def test_the_study_guidances_are_valid_settings(name):
     from touchless.studies.tumbles import GUIDANCES
 
-    fields = {k: v for k, v in GUIDANCES[name].items() if not k.startswith("replan_")}
+    fields = {k: v for k, v in GUIDANCES[name].items() if not k.startswith("segments_")}
     touchless.scenario("fig8", **fields)  # raises ValueError if a field or value is wrong
 
 
@@ -176,13 +203,13 @@ def test_a_minor_axis_spin_drains_held_at_the_reach_maximum_and_not_on_the_paper
     e1 = np.linalg.eigh(np.asarray(base.mass_properties().inertia_cm_B_kg_m2))[1][:, 0]
     s = touchless.scenario("fig8", hours=24, omega0_BN_B_rad_s=(math.radians(1.0) * e1).tolist())
     paper = touchless.run(s, progress=False)
-    held = guidance.replanned_run(touchless.scenario(s, potential_law="minor-axis-energy"), replan_h=4, segment_h=4,
-                                  transfer="hold", approach_m=12.75, stall_ratio=2.0)
+    held = touchless.run(touchless.scenario(s, potential_law="minor-axis-energy", guidance="hold", replan_h=4,
+                                            hold_distance_m=12.75, hold_stall_ratio=2.0, hold_slew_h=3), progress=False)
     drop_paper = 1 - paper.T[-1] / paper.T[0]
     drop_held = 1 - held.T[-1] / held.T[0]
     assert drop_paper < 0.05
     assert drop_held > 5 * drop_paper
-    assert held.min_separation_m >= s.keep_out_distance_m()
+    assert held.stats["min_separation_m"] >= s.keep_out_distance_m()
 
 
 @pytest.mark.parametrize("name", ["realistic", "field-accurate"])

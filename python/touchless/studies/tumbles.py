@@ -33,25 +33,27 @@ GUIDANCES: dict[str, dict[str, Any]] = {
     "paper": {},
     "paper-hysteresis": {"switch_hysteresis": 0.05},
     "vp": {"potential_law": "momentum-energy", "law_p": 8.0, "law_energy_cap": 1.5},
-    # The re-planned orbit (touchless.guidance.replanned_run): keys starting with "replan_"
+    # The re-planned orbit (touchless.guidance.replanned_run): keys starting with "segments_"
     # are its settings, the others scenario fields.
-    "replan": {"replan_h": 6.0, "replan_when": "always", "replan_transfer": "impulse"},
+    "replan": {"segments_h": 6.0, "segments_when": "always", "segments_transfer": "impulse"},
     # The minor-axis weighted energy law on the paper's orbit.
     "axis-law": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1},
     # Held by thrust at the direction of the largest reach, re-chosen every 4 h ("hold") or 8 h,
-    # with the minor-axis law, or with the paper's law ("hold-energy"), docs/model.md §10.5.
-    "hold-energy": {"replan_h": 8.0, "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75,
-                    "replan_stall_ratio": 2.0},
-    "hold": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 4.0,
-             "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75, "replan_stall_ratio": 2.0},
-    "hold-8h": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
-                "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 12.75, "replan_stall_ratio": 2.0},
+    # with the minor-axis law, or with the paper's law ("hold-energy"), docs/model.md §10.5:
+    # Scenario.guidance = "hold", re-planned by the engine's event loop.
+    "hold-energy": {"guidance": "hold", "replan_h": 8.0, "hold_distance_m": 12.75, "hold_stall_ratio": 2.0,
+                    "hold_slew_h": 3.0},
+    "hold": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "guidance": "hold", "replan_h": 4.0,
+             "hold_distance_m": 12.75, "hold_stall_ratio": 2.0, "hold_slew_h": 3.0},
+    "hold-8h": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "guidance": "hold",
+                "replan_h": 8.0, "hold_distance_m": 12.75, "hold_stall_ratio": 2.0, "hold_slew_h": 3.0},
     # Variants for the Delta-V trade: held at 15 m; the paper's orbit until the spin is mostly
     # about the minor axis (I_d <= 2 I_min), then held.
-    "hold-15": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
-                "replan_when": "always", "replan_transfer": "hold", "replan_approach_m": 15.0, "replan_stall_ratio": 2.0},
-    "hold-stall": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "replan_h": 8.0,
-                   "replan_when": "stall", "replan_transfer": "hold", "replan_approach_m": 12.75, "replan_stall_ratio": 2.0},
+    "hold-15": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "guidance": "hold",
+                "replan_h": 8.0, "hold_distance_m": 15.0, "hold_stall_ratio": 2.0, "hold_slew_h": 3.0},
+    "hold-stall": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "guidance": "hold",
+                   "replan_h": 8.0, "replan_when": "stall", "hold_distance_m": 12.75, "hold_stall_ratio": 2.0,
+                   "hold_slew_h": 3.0},
 }
 
 #: The energy levels T/T0 whose first crossing is timed, and the times T/T0 is read at [h].
@@ -207,7 +209,7 @@ def tumbles(
     settings = RunSettings(hours=hours, workers=workers, client=client, processes=processes, progress=progress)
     frames = []
     for name, overrides in chosen.items():
-        if any(k.startswith("replan_") for k in overrides):
+        if any(k.startswith("segments_") for k in overrides):
             df = _replanned(base_s, overrides, out / f"tumbles_{name}.parquet", samples, n, seed, hours, workers)
             # (the table's key holds the whole scenario: another configuration never reuses a row)
             df.insert(0, "guidance", name)
@@ -302,8 +304,8 @@ def _replanned(
     from ..guidance import replanned_run
     from ..sweep.plan import draw_samples, run_key
 
-    opts = {k[len("replan_") :]: v for k, v in overrides.items() if k.startswith("replan_")}
-    fields = {k: v for k, v in overrides.items() if not k.startswith("replan_")}
+    opts = {k[len("segments_") :]: v for k, v in overrides.items() if k.startswith("segments_")}
+    fields = {k: v for k, v in overrides.items() if not k.startswith("segments_")}
     states = draw_samples(samples, n, seed)
     done: dict[str, dict[str, Any]] = {}
     if table.exists():
@@ -311,7 +313,7 @@ def _replanned(
 
     def one(st: Mapping[str, Any]) -> dict[str, Any]:
         s = scenario(base, hours=hours, **fields, **st)
-        key = run_key({**s.to_dict(), "replan": opts})
+        key = run_key({**s.to_dict(), "segments": opts})
         if key in done:
             return done[key]
         row: dict[str, Any] = {"key": key, "status": "ok", "error": ""}
