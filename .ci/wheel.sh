@@ -53,9 +53,9 @@ want = [f"{dist}.dist-info/licenses/LICENSE"] + [
                                                    "Eigen-copyright", "pybind11-LICENSE")]
 missing = [w for w in want if w not in names]
 assert not missing, f"not in the wheel: {missing}"
-libs = sorted(n.split("/", 1)[1] for n in names if n.startswith("touchless.libs/"))
-print("wheel: licenses:", ", ".join(want))
+libs = sorted(n.split("/", 1)[1] for n in names if n.startswith("touchless.libs/") and not n.endswith("/"))
 print("wheel: bundled libraries:", ", ".join(libs))
+print("wheel: license files:", *want, sep="\n  ")
 PY
 
 # A clean venv in a fresh directory outside the work tree; only the wheel and its
