@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The interaction concept: what the detumble dynamics (detumble_model.hpp) need of an
 // electrostatics model, so that any model (MSM of any size, a tabulated or precomputed
@@ -64,6 +65,13 @@ template <class R>
 struct has_phi_decomposition<R, void_t<decltype(Eigen::Vector3d(std::declval<const R&>().L_ST_B))>>
     : std::true_type {};
 
+template <class R, class = void>
+struct has_full_decomposition : std::false_type {};
+template <class R>
+struct has_full_decomposition<R, void_t<decltype(Eigen::Vector3d(std::declval<const R&>().L_SS_B)),
+                                        decltype(Eigen::Vector3d(std::declval<const R&>().L_TT_B))>>
+    : has_phi_decomposition<R> {};
+
 template <class I, bool = has_result<I>::value>
 struct result_of_interaction {
   using type = void;
@@ -85,6 +93,12 @@ inline constexpr bool is_interaction_v =
 template <class I>
 inline constexpr bool is_control_interaction_v =
     is_interaction_v<I> && detail::has_phi_decomposition<typename detail::result_of_interaction<I>::type>::value;
+
+//! True when I's result also has the sign-independent terms L_SS_B and L_TT_B, the whole
+//! decomposition L = phi_S^2 L_SS + phi_S phi_T L_ST + phi_T^2 L_TT that the reach map needs.
+template <class I>
+inline constexpr bool is_reach_interaction_v =
+    is_control_interaction_v<I> && detail::has_full_decomposition<typename detail::result_of_interaction<I>::type>::value;
 
 //! Compile-time check with one readable message per missing requirement. Use as
 //! `static_assert(check_interaction<I, true>(), "...")` or just call it in a static_assert.

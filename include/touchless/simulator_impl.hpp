@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The scenario runner's event loop (switching, dwell, sampling, output grid) as a template
 // over the interaction types, docs/model.md §3-§5, §8. simulate() (simulator.cpp) instantiates
@@ -40,9 +41,15 @@ class Simulator final : public Callbacks {
     charging_ = s_.charging && s_.potentials_on;
     averaged_ = charging_ && s_.charging_transitions == "averaged";
     if (charging_) setup_charging();
-    if (s_.guidance == "hold")
-      planner_.emplace(model_.inertia(), hold_guidance_distance_m(s_), s_.hold_directions, s_.hold_stall_ratio,
-                       s_.phi_max_V, s_.phi_T_V);
+    if (s_.guidance == "hold") {
+      if constexpr (is_reach_interaction_v<Control>)
+        planner_.emplace(model_.inertia(), hold_guidance_distance_m(s_), s_.hold_directions, s_.hold_stall_ratio,
+                         s_.phi_max_V, s_.phi_T_V);
+      else
+        throw InvalidInput("guidance", s_.guidance,
+                           "the held guidance's reach map needs a control interaction with the whole torque "
+                           "decomposition (L_SS_B, L_TT_B)");
+    }
   }
 
   void f_full(double t, const State& y, State& f) override {
@@ -279,6 +286,10 @@ class Simulator final : public Callbacks {
   //! position to the new hold point; with replan_when "stall" only once the spin is stalled.
   //! False when it left the reference as it was.
   bool replan(double t, const State& y, Result& res) {
+    if constexpr (!is_reach_interaction_v<Control>) {
+      (void)t, (void)y, (void)res;
+      return false;  // refused at construction
+    } else {
     const Quat q = normalized(Quat(y.segment<4>(Idx::quat)));
     const Eigen::Vector3d w = y.segment<3>(Idx::omega);
     if (s_.replan_when == "stall" && !planner_->stalled(w)) return false;
@@ -287,6 +298,7 @@ class Simulator final : public Callbacks {
     model_.set_hold(t, p0_N, p.hold_N_m);
     ++res.stats.replans;
     return true;
+    }
   }
 
   //! The charging System of the scenario (docs/charging.md "In the engine"): plasma preset,
