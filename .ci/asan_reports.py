@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Reads the ASan/LSan/UBSan report files of .ci/sanitize-python.sh and fails (exit 1) on
 any sanitizer error, or on a leak whose allocation stack passes through touchless code
 (libtouchless, the extension _core, the headers). Other leaks are CPython's own

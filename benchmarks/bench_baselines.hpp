@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Straightforward full-system MSM solvers for comparison with the Schur-complement path of
 // MsmInteraction (docs/model.md §2): build the whole (n+1) x (n+1) elastance every evaluation

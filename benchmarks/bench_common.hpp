@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Shared fixtures of the benchmarks: the box-and-panel MSM models (paper Table 3,
 // docs/model.md §1-2), a 2 m servicer sphere, a deterministic ring of servicer positions at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // MSM evaluation benchmarks (docs/model.md §2).
 //  a. BM_Msm3_Schur*: one full evaluation (charges, F, L, SS/ST/TT decomposition) of
 //     MsmInteraction<3> for the 2 m servicer sphere and the 3-sphere box-and-panel target,

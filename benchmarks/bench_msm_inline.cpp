@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The MSM evaluation with the templates instantiated in this translation unit
 // (TOUCHLESS_NO_EXTERN_TEMPLATES, set in CMakeLists.txt), so that evaluate() can be
 // inlined into the benchmark loop; compare with BM_Msm3_Schur_extern (bench_msm.cpp),

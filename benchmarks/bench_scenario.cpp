@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Google Benchmark cases of the scenario engine (docs/model.md §3-§5): one right-hand-side
 // evaluation, and 24 simulated hours of fig8 against the truth sphere count.
 //

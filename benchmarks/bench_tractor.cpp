@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The electrostatic tractor's cost (docs/tractor.md §5): one evaluation of each tug law, and
 // whole reorbit runs (Basilisk's five-orbit scenario; a 300 km rise with the ideal
 // potentials, point-mass gravity and with every perturbation on).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Side-by-side cost of one MSM force/torque evaluation: touchless vs Basilisk's msmForceTorque.
 
 What it measures, for the same problem in both codes -- one 2 m servicer sphere at

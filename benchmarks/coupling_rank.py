@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """How far a large truth model's MSM solve can be reduced (issue 10: the 400-sphere truth).
 
 For one servicer sphere at r, every evaluation needs g = S_TT^-1 c(r), with the couplings

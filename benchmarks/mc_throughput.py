@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Monte Carlo throughput on the tabulated field-accurate truth (docs/fields.md, "Scale").
 
 The tumbles study's field-accurate configuration (fig8, truth ``tabulated:box-and-panel-gsmsm-400``

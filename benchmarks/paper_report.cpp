@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Runs every paper preset (docs/model.md §7) and prints the table of the issue note and the
 // evaluation of each qualitative claim of docs/model.md §7 with its numbers.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Prints the box-and-panel mass properties and the MSM force and torque at the paper's
 // 17.5 m separation (docs/model.md §1-§2).
 #include <cstdio>

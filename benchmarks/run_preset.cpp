@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Runs a preset and prints throughput and the integrator breakdown.
 //
 //   build/benchmarks/touchless_run_preset fig8 [--hours 240] [--truth-spheres 3]

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Independent NumPy/SciPy reference of the touchless engine for the preset "fig8-lf".
 
 What it is: a from-scratch implementation of the model of docs/model.md (MSM

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Convergence of a tabulated truth (docs/fields.md "Tabulated interactions"): the table
 against the direct truth it replaces on held-out random points, per radial band, for a
 list of resolutions.

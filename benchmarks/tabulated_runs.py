@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """fig8 with tabulated truths against the direct ones (docs/fields.md "Tabulated
 interactions"): T(24 h) and the wall time of each, side by side in one process; the table
 builds (cached under $TOUCHLESS_CACHE_DIR) are timed when they happen.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Shared declarations of the Python bindings (module touchless._core). One translation
 // unit per concept registers its part; module.cpp calls them in dependency order.

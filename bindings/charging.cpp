@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Charging dynamics (docs/charging.md): the parameter structs, the current laws, the implicit
 // propagation and the equilibria, as touchless._core.charging.
 #include <optional>

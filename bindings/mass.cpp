@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Mass properties of the box-and-panel target (docs/model.md §1, paper Tables 1-2, eqs 5-6) and
 // the MSM sphere tables of paper Table 3.
 #include "bindings.hpp"

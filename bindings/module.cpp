@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // touchless._core: the C++ engine for Python. Registers every concept and the exception
 // translation (errors.hpp, simulator.hpp):
 //   touchless::InvalidInput    -> ValueError (attribute .field: the offending parameter)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Multi-Sphere Method electrostatics (docs/model.md §2, paper eqs 1-4): one servicer sphere and
 // a target sphere set, all positions in the target body frame B relative to the target CM.
 #include "bindings.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The N-body MSM (include/touchless/msm_nbody.hpp, docs/basilisk.md §1): any number of craft,
 // each with its spheres in its own body frame, its pose in N and its potential. The
 // Python-shaped entry point with key checks is touchless.msm_nbody (physics.py).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Optimized relative orbit, docs/model.md §6, paper eq (18) (FIX: J is a reward to maximise
 // subject to |r_i| >= r*).
 #include "bindings.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Scenario: every parameter of docs/model.md with its default, the paper presets (docs/model.md §7).
 // Enums are strings in Python; field names are the C++ member names (units in the name).
 #include "touchless/geometry.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The coupled attitude / relative-orbit simulation (docs/model.md §3-§5), CVODE BDF.
 //
 // simulate() releases the GIL for the whole run. About every 0.1 s of wall time the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tabulated interactions (tabulated.hpp, docs/fields.md "Tabulated interactions"): build,
 // load, evaluate and check tables; touchless.tables is the Python layer (cache, progress).
 #include <pybind11/functional.h>

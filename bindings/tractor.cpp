@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The electrostatic tractor (include/touchless/tractor.hpp, docs/tractor.md): TugSettings,
 // run_tug, the two tug laws for given states, the ephemerides.
 #include "bindings.hpp"

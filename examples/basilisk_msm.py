@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The same two bodies in touchless and in Basilisk's msmForceTorque: the box-and-panel target
 (Table 3's 3 spheres) and a 2 m servicer sphere at -20 kV / +20 kV. Prints each code's target
 force and torque about the CM in the target frame B, and their differences; the Basilisk half

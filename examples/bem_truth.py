@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """A model fitted to the boundary-element field and used as the truth: a 2-sphere volume MSM
 of the box-and-panel is fitted to BEM forces and torques, its errors against the field are
 compared with the paper's Table 3 model, and fig8 is run with the fitted model as truth and

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Charging in the loop in sunlight: fig8 with the potentials made by an electron beam and a
 servicer emitter through the charging dynamics (docs/charging.md §10), the sunlit areas
 following the attitude and the Earth's shadow (Sun along the N frame's x axis), against the

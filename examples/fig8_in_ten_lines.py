@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """fig8 in ten lines: the paper's Fig 8 detumble (optimized orbit, 3-sphere control), its energy
 ratio T/T0, and the body rates saved as a figure."""
 

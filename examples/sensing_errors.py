@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Potential sensing errors: the controller reads both potentials with a 5 % bias, a 5 %
 Gauss-Markov error (60 s correlation) or a 5 % white error (docs/charging.md §11), and switches
 on what it reads. Prints each run's energy ratio against exact readings."""

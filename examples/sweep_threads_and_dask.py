@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """A sweep on threads and on a local Dask cluster: the control model's sphere count against
 the potential magnitude, first on threads of this process (the engine releases the GIL), then
 on a LocalCluster of two worker processes (hence the __main__ guard). The table is written

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """A TOML scenario: fig8 with a 2-sphere control model, a larger potential and a wider
 keep-out radius for the orbit optimizer, read by touchless.load_scenario (unknown keys and bad
 values are rejected naming the file, the key and the value) and run."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The electrostatic tractor (docs/tractor.md): a 500 kg servicer, 30 m ahead at +25 kV, tugs a
 2,000 kg target at -25 kV out of GEO. Prints the days and the servicer's Delta-V and propellant
 for the rise, ideal potentials against the charging model's with a 5 mA beam, and draws the

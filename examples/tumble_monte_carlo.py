@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The tumble Monte Carlo: random tumbles (uniform attitude, random spin axis at 2 deg/s) on the
 paper's set-up, each detumbled by the paper's law and by the hold guidance (docs/model.md §10).
 Prints each guidance's fraction of runs that reach T/T0 <= 1e-2, with its Wilson 95 %

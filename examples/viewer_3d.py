@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The 3-D viewer: one self-contained HTML page (data, style and drawing code inline, no
 network) that animates the tumbling box-and-panel and the servicer on its relative orbit in
 the Hill frame, coloured by the sign of the servicer's potential, with a time slider and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Charging dynamics: current laws, implicit propagation, equilibria (docs/charging.md).
 #include "touchless/charging.hpp"
 #include "touchless/mass.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Contact geometry before a run (see geometry.hpp).
 #include "touchless/geometry.hpp"
 

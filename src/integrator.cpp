@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The integrator back ends and the hybrid integrator that owns them (integrator.hpp,
 // docs/model.md §8): CVODE BDF for the smooth stretches, ARKODE ERKStep after switches.
 #include "touchless/integrator.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The Lawson-Dormand-Prince 5(4) integrator (integrator.hpp, docs/model.md §8).
 //
 // The translational state x = (r, v) is integrated as its deviation d = x - x_ref(t) from the

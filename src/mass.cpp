@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Mass properties: boxes + point masses, validation, box-and-panel target, Table 3.
 #include "touchless/mass.hpp"
 

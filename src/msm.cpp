@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Explicit instantiations of the MSM interaction for the sphere counts the engine uses.
 #include "touchless/msm.hpp"
 

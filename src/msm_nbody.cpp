@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The N-body MSM (include/touchless/msm_nbody.hpp, docs/basilisk.md §1).
 #include "touchless/msm_nbody.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Optimized relative orbit, docs/model.md §6, paper eq (18).
 //
 // J = sum_i -1000 ln(|r_i| - r* + 1) - 10 ln(|r_i . H_i| / (|r_i| |H_i|) + 1)      (18)

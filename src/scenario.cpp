@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Scenario validation and the paper presets (docs/model.md §7).
 #include "touchless/scenario.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Scenario runner: dispatch of simulate() to the fixed-size event loop (simulator_impl.hpp)
 // for the sphere counts, docs/model.md §3-§5, §8. The integrator is in integrator.cpp.
 #include "touchless/simulator.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tabulated interaction: evaluation, building, files and the scenario's tabulated truth
 // (tabulated.hpp, docs/fields.md "Tabulated interactions").
 #include "touchless/tabulated.hpp"

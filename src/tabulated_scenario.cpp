@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The scenario's tabulated truth (tabulated.hpp, docs/fields.md "Tabulated interactions"):
 // the truth and servicer models a table replaces, its key, building and checking it.
 #include <algorithm>

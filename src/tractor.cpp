@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The electrostatic tractor run (include/touchless/tractor.hpp, docs/tractor.md §3).
 //
 // State: the target's absolute orbit (r_T_N, v_T_N) and the relative state (rho_N, rhodot_N),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Attitude kinematics and dynamics (docs/model.md §3).
 #include <catch2/catch.hpp>
 #include <Eigen/Geometry>

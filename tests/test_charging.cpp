@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Charging dynamics (docs/charging.md): the current laws against their closed forms, the
 // implicit propagation against exact solutions, conservation, the MSM capacitance, equilibria
 // against an independent root, stability at large output steps, the tracking loop, validation.

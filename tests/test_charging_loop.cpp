@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Charging in the event loop (Scenario::charging, docs/charging.md "In the engine"): off is
 // the engine as before, a strong loop reproduces the ideal potentials, a weak beam in sunlight
 // cannot hold the target (the quasi-static study's numbers, docs/charging.md §9).

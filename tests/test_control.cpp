@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Lyapunov-optimal potential selection (docs/model.md §5, eq 11).
 #include <catch2/catch.hpp>
 #include <random>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Numerical edge cases (issue 6): near-touching and overlapping spheres, an ill-conditioned
 // target elastance, a run whose servicer passes through the target, tumble rates of 0 and
 // 30 deg/s, a 30-day run, and the step and wall-time budgets.

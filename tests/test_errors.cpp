@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Bad input raises an exception that names the field and the value.
 #include <catch2/catch.hpp>
 #include <functional>

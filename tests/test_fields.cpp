@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The field lists of fields.hpp (visit_members next to Scenario, OrbitOptimizerSettings and
 // RunStats): every entry names a distinct member of the struct, names are unique, and
 // visit_fields reaches the members themselves (writes through it change the struct).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Regression tests for the defects the libFuzzer campaigns found (tests/fuzz/). Each input
 // is also in the seed corpus tests/fuzz/corpus/<target>/.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Contact geometry checked before a run (geometry.hpp): refused at or inside the contact
 // distance, warned in the band above it, silent for the paper's scenarios.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The held guidance inside the event loop (guidance.hpp, Scenario::guidance = "hold",
 // docs/model.md §10.5): the planner's parts against independent formulas, the re-plan events
 // against a fixed hold point, and the new fields' validation.

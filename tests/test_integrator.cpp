@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The Lawson-DP5 integrator against tight-tolerance solutions of the same model
 // (docs/model.md §8 "Validation"): every preset's T at 24 h within 1e-4 relative and at
 // 120 h within 1%, and the lead-follower T(6 h) within 1e-5 of the previous default

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The interaction seam (interaction.hpp): a second electrostatics model, two point charges,
 // plugged into DetumbleModel and the unchanged simulator, checked against Coulomb's law,
 // the rigid-body equations and conservation laws written out here independently.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Test models of the interaction concept (include/touchless/interaction.hpp).
 #include <Eigen/Core>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Mass properties of the box-and-panel target against paper eqs (5), (6) and Table 2.
 #include <catch2/catch.hpp>
 #include <Eigen/Eigenvalues>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // MSM property suite (docs/model.md §2), run for every instantiated sphere count.
 #include <catch2/catch.hpp>
 #include <Eigen/Eigenvalues>

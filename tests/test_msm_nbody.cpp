@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The N-body MSM (include/touchless/msm_nbody.hpp, docs/basilisk.md §1): against the two-body
 // MsmInteraction, Basilisk's published unit-test truth values, conservation laws, frame
 // covariance and its input errors.

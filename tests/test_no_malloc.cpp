@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Proof that the fixed-size MSM hot path does not touch the heap. Built with
 // EIGEN_RUNTIME_NO_MALLOC and the templates instantiated in this translation unit.
 #include <stdexcept>

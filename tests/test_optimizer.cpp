@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Optimized relative orbit, docs/model.md §6, paper eq (18): reward, constraint, optimizer.
 #include <catch2/catch.hpp>
 #include <cmath>

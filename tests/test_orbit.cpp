@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // LROE map, B(t) and the CW equations (docs/model.md §4, paper eqs 12-17).
 #include <catch2/catch.hpp>
 #include <random>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The paper presets over 240 h (docs/model.md §7) and the qualitative claims the model is asked
 // to reproduce. Claims the model does not reproduce are kept as expected failures
 // ([!shouldfail]) with their numbers in the message, so that a change of the model that

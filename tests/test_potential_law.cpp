@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The potential-law seam (potential_law.hpp, docs/model.md §10): the laws' switching vectors
 // against finite differences of their Lyapunov functions, the guards of V_p, the hysteresis
 // in the event loop, and the new scenario fields' validation.

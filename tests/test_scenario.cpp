@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Scenario: explicit sphere models (truth_model / control_model) and the target selection
 // (issue 9), their validation and their dispatch onto fixed and dynamic sphere counts.
 #include <catch2/catch.hpp>

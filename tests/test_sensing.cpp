@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The controller's potential readings (Scenario::sensing_*, docs/charging.md §11): the error
 // process against its analytic statistics, and its effect in a run (off: the run as before;
 // a bias: the feed-forward's mismatch; a seed: the same run again).

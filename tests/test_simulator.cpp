@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Scenario engine (docs/model.md §3-§5): conservation, independent integration, the Lyapunov
 // property, LROE station keeping, control timing, reproducibility, failures.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // Tabulated interactions (tabulated.hpp, docs/fields.md "Tabulated interactions"): the
 // sampler against the engine's MSM, the table against the sampler on held-out points and its
 // convergence order, the physics built in, the domain guard, the file checks, the key, and a

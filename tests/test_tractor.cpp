@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // The electrostatic tractor's building blocks (include/touchless/tractor.hpp, docs/tractor.md):
 // orbit utilities against their definitions, the reference law against the reference
 // simulator's published unit-test values, the engine law's closed loop, and the run's checks.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Shared helpers for the tests: seeded random geometries and an independent MSM solve.
 #include <Eigen/Cholesky>

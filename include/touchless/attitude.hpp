@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Rigid-body attitude, docs/model.md §3. Quaternions are Euler parameters, scalar first,
 // beta_BN = (b0, b1, b2, b3), Schaub & Junkins convention: [BN] maps N components to B.

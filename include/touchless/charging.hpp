@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Charging dynamics of the servicer (S) and the target (T), docs/charging.md.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Lyapunov-optimal potential control, docs/model.md §5, paper eqs (9)-(11).
 #include <Eigen/Core>

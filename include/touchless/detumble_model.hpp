@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The coupled detumble dynamics (docs/model.md §3-§5) as right-hand sides for SUNDIALS,
 // templated on the truth and control interaction types (the concept of interaction.hpp;

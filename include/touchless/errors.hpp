@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Error types of touchless. Every invalid input raises an exception whose message
 // names the field and the offending value (see docs/guide.md §9, "Errors").

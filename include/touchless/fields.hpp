@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Field visitors: the one list of the fields of a parameter or statistics struct.
 //

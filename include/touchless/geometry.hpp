@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Contact geometry checked before a run: can the reference orbit bring the servicer into
 // contact with the target for some target orientation?

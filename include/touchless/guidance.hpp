@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The held guidance's planner (docs/model.md §10.5), a component of the event loop: on the
 // current spin state it picks the direction in N of the largest reach (reach.hpp) at the hold

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The time integrator of the detumble state (docs/model.md §8), separate from the event loop
 // (simulator_impl.hpp) that drives it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Multi-Sphere Method electrostatics, docs/model.md §2, paper eqs (1)-(4).
 //

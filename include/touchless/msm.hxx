@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Definitions of msm.hpp (included from it). Explicit instantiations in src/msm.cpp.
 #include "touchless/msm.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Common instantiations, compiled once in src/msm.cpp (keeps heavy templates out of
 // every caller's build). Define TOUCHLESS_NO_EXTERN_TEMPLATES to instantiate inline.

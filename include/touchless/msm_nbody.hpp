@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Multi-Sphere Method of any number of rigid craft (docs/basilisk.md §1), each with its own
 // sphere set, pose and potential: the form of Basilisk's msmForceTorque module.

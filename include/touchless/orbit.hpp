@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Relative orbit, docs/model.md §4, paper eqs (12)-(17): Clohessy-Wiltshire dynamics in the
 // Hill frame H = {o_r, o_theta, o_h} and Linearized Relative Orbit Elements (LROE)

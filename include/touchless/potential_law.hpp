@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The potential-law seam (docs/model.md §10): how the sign of the servicer potential is
 // chosen, next to the interaction seam (interaction.hpp) and in the same style.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The reach map (docs/model.md §10.4): the mean energy rate the greedy sign of the paper's law
 // extracts, with a control interaction, for the servicer held at each direction in N and

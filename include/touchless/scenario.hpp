@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Scenario: every parameter of docs/model.md with its default, and the paper's presets (§7).
 #include <Eigen/Core>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The controller's potential readings (Scenario::sensing_*, docs/charging.md §11).
 #include <Eigen/Core>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Coupled attitude/relative-orbit detumble simulation (docs/model.md §3-§5), integrated by
 // Lawson-DP5 or CVODE BDF with ARKODE ERK restarts (Scenario::integrator, integrator.hpp,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Tabulated interaction (docs/fields.md "Tabulated interactions"): the servicer is a sphere
 // and the target is rigid, so the interaction's potential decomposition

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Umbrella header of the touchless engine.
 #include "touchless/attitude.hpp"

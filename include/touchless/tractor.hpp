@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // The electrostatic tractor (docs/tractor.md): the servicer S flies ahead of the target T,
 // the two are charged to opposite signs, and S's thrusters hold the separation while the

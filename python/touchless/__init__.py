@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """touchless: touchless electrostatic detumble of a box-and-panel GEO target.
 
 The C++ engine (``touchless._core``) with a Python layer: scenarios from presets, keyword

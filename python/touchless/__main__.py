@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """``python -m touchless``: the command line of touchless.cli."""
 
 import sys

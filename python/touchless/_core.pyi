@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Type stubs of touchless._core (bindings/*.cpp)."""
 
 from collections.abc import Callable

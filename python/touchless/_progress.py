@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """When tqdm's progress bars show: on a terminal, and in a Jupyter notebook (tqdm.auto draws
 its widget there, but its own ``disable=None`` test asks whether stderr is a terminal, which a
 notebook's is not)."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The same two bodies in Basilisk's msmForceTorque and in touchless (docs/basilisk.md §3);
 examples/basilisk_msm.py prints and draws them.
 

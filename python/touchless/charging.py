@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Charging dynamics of the servicer and the target (docs/charging.md).
 
 The plain model, for comparisons with the reference simulator and for the charging study::

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Writes docs/fields-reference.md from the engine's field lists.
 
 Every field of ``Scenario``, ``OrbitOptimizerSettings``, ``RunStats``, ``TugSettings`` and

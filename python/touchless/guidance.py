@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Guidance beyond the paper (docs/model.md §10): the reach map, the torque authority about
 the principal axes, a relative-orbit planner on the current spin state, and the re-planned
 run that flies it.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """MSM sphere models by name or file, for ``Scenario.truth_model`` / ``control_model``.
 
 A model is a dict ``{name, radius_m (n), position_O_m (n x 3), provenance}``: radii [m]

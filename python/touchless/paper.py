@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The paper's figure set (Figs 6-14, docs/model.md §7) in one call: :func:`reproduce`.
 
 Runs the seven presets (fig6 and fig8 with optimized and lead-follower orbits, fig10

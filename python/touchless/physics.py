@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Python-shaped entry points to the physics: the MSM interaction (docs/model.md §2, eqs 1-4),
 the N-body MSM of any number of craft (docs/basilisk.md §1) and the relative-orbit optimizer
 (docs/model.md §6, eq 18), with argument checks that name the argument (TypeError for a wrong

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Figures mirroring the paper (Figs 6-14), drawn with matplotlib's object-oriented API on
 the Agg canvas (no pyplot, no display needed). Each function returns the
 :class:`matplotlib.figure.Figure` and, given ``path``, saves it as PNG.

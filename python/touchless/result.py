@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Runs and their results: :func:`run`, :class:`Result`, HDF5 and CSV files."""
 
 from __future__ import annotations

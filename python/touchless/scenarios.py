@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Scenarios: presets, keyword overrides and TOML scenario files (docs/model.md §7).
 
 A scenario is a :class:`touchless.Scenario` (the C++ struct, every parameter of docs/model.md

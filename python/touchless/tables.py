@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Tabulated truths (docs/fields.md "Tabulated interactions"): build once, keep, reuse.
 
 A table holds the 21 coefficients of the truth's potential decomposition and capacitance on

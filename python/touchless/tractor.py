@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The electrostatic tractor: the servicer tugs the target to a higher orbit (docs/tractor.md).
 
     >>> from touchless import tractor

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Control-model validity: does a control MSM model straddle the target's centre of mass?
 
 Paper §3.4-3.5 and conclusions: a reduced Multi-Sphere model used for the control torque

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """A self-contained 3-D viewer of one run: :func:`write_viewer` writes ONE HTML page that
 animates the tumbling target and the servicer, drawn in the Hill frame (docs/model.md §1).
 

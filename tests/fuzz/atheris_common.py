@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Set-up shared by the atheris targets (fuzz_toml.py, fuzz_result.py): the module under test
 re-imported with coverage instrumentation, and a scratch file in memory for the inputs."""
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 // Byte decoding shared by the libFuzzer targets: every value is either a raw IEEE double
 // (any bit pattern: NaN, inf, denormals), a special value, or a draw from a physical range,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: MsmInteraction for fixed (1, 2, 3) and dynamic target sizes (and a
 // dynamic servicer) from raw bytes: radii, positions, potentials, k_c, rcond_min.
 // Whenever no exception is thrown: charges, forces and torques finite; F_S = -F_T;

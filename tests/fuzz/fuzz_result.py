@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """atheris target: the HDF5 result reader, touchless.result.load.
 
 One input in four is written as raw bytes (not HDF5, or a damaged one); the others start

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: validate(Scenario) and a short simulate() (<= 60 s simulated, wall budget
 // Scenario::max_wall_s = 0.1 s) from a byte-decoded scenario: a preset (or the defaults), then a
 // sequence of (field, value) changes. The outcome must be a Result with finite arrays or an

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: the table file loader (tabulated.hpp parse_table). Input byte 0 picks
 // the mode: raw bytes as a file, or a valid small table file with the input's edits (byte
 // overwrites, a truncation), its checksum then optionally recomputed so that the checks

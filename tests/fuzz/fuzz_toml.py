@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """atheris target: the TOML scenario parser, touchless.scenarios.load_scenario.
 
 Any bytes as a scenario file. load_scenario documents ValueError (naming the file, the key

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: BSD-3-Clause
 // libFuzzer target: validate(TugSettings) and a short run_tug / run_mission (<= 0.05 d simulated,
 // wall budget 0.1 s) from byte-decoded settings: the defaults or the reference scenario, then a
 // sequence of (field, value) changes, then optionally a few phases. The outcome must be a result

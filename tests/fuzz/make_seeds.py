@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Writes the hand-made part of the seed corpora under tests/fuzz/corpus/ (reproducible):
 TOML scenario files (every preset in full, small variations, the bad cases of
 tests/python/test_toml.py) for fuzz_toml, and seeded random byte strings for the others.

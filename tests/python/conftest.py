@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Shared fixtures: short lead-follower runs (no optimizer) keep the suite fast."""
 
 from __future__ import annotations

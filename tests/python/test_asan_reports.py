@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """.ci/asan_reports.py, which judges the sanitized Python suite (.ci/sanitize-python.sh): a
 leak counts against touchless only when its stack has a frame of the repository's own code."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Models in Basilisk's form (docs/basilisk.md §2): touchless.models.basilisk_spheres, the sphere CSV
 written by save_basilisk_csv and read by load_basilisk_csv / load_model / Scenario.truth_model,
 and its errors naming the file and the line."""

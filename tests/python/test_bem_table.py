@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The boundary-element table (touchless.fields.table, docs/fields.md "The boundary-element
 table"): the coarse nodes are the extrapolated field of the fidelity study's datasets; the
 composed table is the field at the shared nodes and closer to it than its MSM base elsewhere;

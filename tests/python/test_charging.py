@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """touchless.charging: the issue's API, validation, the capacitance matrix, the sunlit area,
 the presets and the tracking loop (docs/charging.md)."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """touchless.charging against the reference simulator's own numbers (bsk 2.12.1
 spacecraftChargingDynamics), recorded by tests/python/reference/make_charging_reference.py into
 tests/python/reference/charging_bsk.json (bsk is not a test dependency; the script says how to

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The command line end to end, through ``python -m touchless`` in a subprocess."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """docs/fields-reference.md is generated from the engine's field lists and is current: it has
 one row per field of Scenario, OrbitOptimizerSettings and RunStats with the kind, the unit of
 the doc, the default and the doc, and it equals what the generator writes today."""

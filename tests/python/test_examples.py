@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Every script of examples/ runs as its README says, with --quick, into a temporary
 directory: it exits 0, prints a number and saves the figure it names."""
 

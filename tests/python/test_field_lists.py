@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """One source of truth for the fields: the C++ field lists (visit_members next to Scenario,
 OrbitOptimizerSettings and RunStats) drive the Python properties, to_dict / from_dict, the
 known names of TOML files and sweeps and the stats dictionary. These tests walk the list

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Boundary-element electrostatics (touchless.fields) against analytic and literature values.
 
 Coarse meshes keep these fast; the first solve JIT-compiles bempp (about 30 s).

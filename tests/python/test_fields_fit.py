@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """MSM fitting and the fast target response (touchless.fields.fit / .response)."""
 
 from __future__ import annotations

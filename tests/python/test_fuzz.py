@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Property tests (issue 6): arbitrary input to ``touchless.msm_interaction`` and to
 ``touchless.scenario(...)`` either succeeds with finite output or raises ValueError or
 TypeError whose message names the field; never a crash, a NaN or another exception type.

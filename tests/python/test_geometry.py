@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Contact geometry checked before a run (src/geometry.cpp): refused with the numbers in a
 ValueError when the reference orbit can bring the servicer into contact with the target for
 some orientation, a GeometryWarning in the band just above, nothing for the paper's runs."""

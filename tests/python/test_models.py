@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """touchless.models (MSM models by name or file), the truth_model / control_model scenario
 fields and the cylinder target (issue 9)."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """touchless.msm_nbody (docs/basilisk.md §1) against Basilisk's msmForceTorque: its unit test's
 published truth values, the reference file tests/python/reference/msm_nbody_bsk.json written by
 bsk 2.12.1 (make_msm_nbody_reference.py), and, where Basilisk is importable, bsk itself; plus

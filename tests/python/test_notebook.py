@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """What a notebook shows: Result's and Scenario's concise repr and HTML (the numbers are the
 run's own, recomputed here from its arrays and stats), and progress bars that are on in a
 Jupyter kernel although its stderr is no terminal."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Mass properties (eqs 5-6), Table 3, the MSM interaction against analytic two-sphere
 results and the Coulomb limit (eqs 1-4), its argument checks, and the orbit optimizer."""
 

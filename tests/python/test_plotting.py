@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The figures render: files exist, are non-empty PNGs, with the right number of axes."""
 
 from __future__ import annotations

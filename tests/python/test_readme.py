@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The README is a landing page whose commands and code work as written, and the reference it
 points to (docs/guide.md) runs too: every Python block runs (each in a fresh process, in a
 temporary directory), the TOML block is a valid scenario with the values it shows, the shell

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Results: the numpy arrays of a run, HDF5 save/load (bit-exact), CSV."""
 
 from __future__ import annotations

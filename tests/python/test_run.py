@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Runs: progress callbacks, cancellation, interruption with a partial result, failures,
 and the GIL released while the engine runs."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Scenarios: presets against docs/model.md §7 and the C++ presets, overrides, enums,
 aliases, the to_dict/from_dict round trip, copies and pickling."""
 

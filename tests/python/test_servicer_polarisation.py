@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """A servicer of several spheres polarises: checked against the exact two-sphere image series
 (touchless.fields.twosphere, independent of MSM), and in the engine."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The shape of the Python package: the import graph of python/touchless (parsed with ast,
 nothing imported) has no cycle, and no library module imports the command line."""
 

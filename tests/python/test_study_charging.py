@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """touchless study charging (python/touchless/studies/charging.py): the charging side against
 independent balances, and a short end-to-end run of the study with its table and figure."""
 

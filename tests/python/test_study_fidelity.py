@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The fidelity study end to end on coarse meshes, and the shipped field-fitted models
 against an independent BEM evaluation."""
 

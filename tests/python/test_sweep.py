@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Sweeps on dask.distributed: plan, samples, metrics, failure isolation, resume, atomic
 writes, histories, a killed worker, the command line. One quiet 2-worker LocalCluster is
 shared by the module; runs are 0.25-1 h of fig8-lf (no optimizer) to keep it fast. The

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Local sweeps on threads (the default): from a script without a main guard, from
 ``python -`` and from a notebook-like ``__main__``; Ctrl-C; bit-identical results on threads
 and on worker processes; a driver killed with SIGKILL at random moments (also during a

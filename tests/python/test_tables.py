@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Tabulated truths from Python (touchless.tables, docs/fields.md "Tabulated interactions"):
 selection by truth_model = 'tabulated:<model>' from keywords and TOML, the cache (found,
 not rebuilt; a corrupt or foreign file rebuilt), the held-out error against the direct truth,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """TOML scenario files: the happy path and bad input, every message naming the file, the
 key and the value."""
 

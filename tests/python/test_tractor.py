@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The electrostatic tractor (touchless.tractor, docs/tractor.md).
 
 Against the reference simulator (tests/python/reference/tractor_bsk.json, made by

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Control-model validity check against the paper's statements (§3.4-3.5, conclusions)."""
 
 from __future__ import annotations

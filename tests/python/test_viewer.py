@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The 3-D viewer page (touchless view): written by the library and the CLI, self-contained,
 and loaded in a real headless browser (Debian's chromium, installed by .ci/setup.sh):
 no script errors, the canvas is drawn, the animation advances, and the momentum direction

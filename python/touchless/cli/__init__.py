@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Command line: ``touchless list | run | plot | paper | sweep | check-model | study | view``
 (also ``python -m touchless``). One module per command group; library modules never
 import this package.

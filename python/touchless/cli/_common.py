@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Shared by every command: exit codes, error printing and the interrupt/failure tail.
 
 Exit status: 0 success; 1 a run failed (touchless.SimulationError; the partial result is

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """``touchless check-model``: does a control MSM model straddle the CM (paper §3.4-3.5)?"""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """``touchless mission FILE --out DIR``: a removal mission of phases (touchless.tractor.mission):
 a per-phase summary printed and written to DIR/mission_summary.json, the samples to
 DIR/mission.csv and a figure DIR/mission.png."""

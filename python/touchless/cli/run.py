@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """``touchless list | run | plot | paper``: single runs, saved results, the paper's figures."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """``touchless study NAME``: the studies beyond the paper (touchless.studies)."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """``touchless sweep``: parameter sweeps and Monte Carlo from the command line, and the
 parsing of its ``--grid`` / ``--samples`` values."""
 

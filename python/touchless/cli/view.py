@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """``touchless view RESULT.h5``: a self-contained HTML page animating a saved result
 (touchless.viewer)."""
 

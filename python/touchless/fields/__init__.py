@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Field-solved electrostatics of conductors: a boundary-element truth (docs/fields.md).
 
 Conductors are generated from primitives (``box_and_panel``, ``box``, ``union_of_boxes``,

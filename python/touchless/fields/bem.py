@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Boundary-element electrostatics of conductors (bempp-cl, Laplace single layer).
 
 Model (docs/fields.md): each conductor k is an equipotential surface at phi_k [V] in

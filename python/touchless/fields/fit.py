@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """MSM models measured against and fitted to the boundary-element truth.
 
 - ``sample_positions``: servicer positions over a range of distances and all directions.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Surface meshes of conductors, generated from primitives (no gmsh).
 
 Every conductor is a closed, outward-oriented triangle surface in its body frame [m].

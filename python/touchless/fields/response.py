@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Target response to a servicer sphere at many positions (one mesh level, fast).
 
 The servicer sphere's polyhedron is calibrated: scaled so that its own discrete

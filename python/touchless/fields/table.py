@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The boundary-element table: a tabulated truth with the field's accuracy (docs/fields.md
 "The boundary-element table").
 

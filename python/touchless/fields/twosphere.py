@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Exact electrostatics of two conducting spheres by image charges (an independent
 reference for the boundary-element solver).
 

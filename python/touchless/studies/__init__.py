@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Studies beyond the paper, each a :func:`touchless.sweep` with its table and figures
 (``touchless study NAME --out DIR``):
 

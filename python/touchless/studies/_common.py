@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Shared by the studies: the run settings, the common :func:`finish` (summary, figures,
 table written atomically) and small geometry and statistics helpers."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """What the +-20 kV switching costs with charging dynamics (``touchless study charging``,
 docs/charging.md §9).
 

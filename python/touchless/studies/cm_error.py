@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Monte Carlo of CM knowledge error (``touchless study cm-error``)."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The momentum-cone trade (``touchless study cone``)."""
 
 from __future__ import annotations

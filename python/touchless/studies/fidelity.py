@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Fidelity: MSM models against a boundary-element truth, and the detumble with a truth
 that is not a sphere model (``touchless study fidelity --out DIR``; docs/fields.md).
 

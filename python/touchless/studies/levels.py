@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Potential level against separation (``touchless study levels``)."""
 
 from __future__ import annotations

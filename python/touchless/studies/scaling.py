@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Sweep throughput against the worker count (``touchless study scaling``)."""
 
 from __future__ import annotations

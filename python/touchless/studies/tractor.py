@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The electrostatic tractor study (docs/tractor.md §5): how long a reorbit takes, and at what cost.
 
 A grid of 300 km reorbits with the ideal (fixed, opposite-sign) potentials:

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The tumble Monte Carlo (``touchless study tumbles``): does a guidance detumble any tumble?
 
 N seeded random tumble states (|omega0| fixed or uniform in a range, its direction uniform

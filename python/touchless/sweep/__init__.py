@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Parameter sweeps and Monte Carlo studies: :func:`sweep`, on threads or dask.distributed.
 
 A sweep is a list of runs, each a base scenario with a few fields overridden: the

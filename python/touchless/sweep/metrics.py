@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Metrics of one run of a sweep: :func:`default_metrics` (one table row per run)."""
 
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The plan of a sweep: the runs as override dicts (grid x samples), their full scenario
 dicts and their keys (:func:`plan`, :func:`draw_samples`, :func:`run_key`)."""
 

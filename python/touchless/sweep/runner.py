@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Running a sweep: :func:`sweep` (thread pool by default, dask.distributed on request),
 :func:`execute` (one run, what a thread or a dask task executes)."""
 

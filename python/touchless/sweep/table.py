@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Files of a sweep: the one atomic-write helper (:func:`atomic_write`, used by every
 writer of tables, histories, summaries and figures in the package), and the sweep table
 (:func:`write_table`, :func:`read_table`)."""

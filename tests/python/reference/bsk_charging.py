@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Drives the reference simulator's charging module (bsk 2.12.1, spacecraftChargingDynamics).
 
 Used only by make_charging_reference.py, in a separate environment with bsk installed.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Generates charging_bsk.json: the reference simulator's own numbers for tests/python/test_charging_reference.py.
 
 Run in an environment with the reference simulator installed (it is not a test dependency: it is

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Generates msm_nbody_bsk.json: the reference simulator's own N-body MSM numbers for
 tests/python/test_msm_nbody.py.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """Generates tractor_bsk.json: the reference simulator's own numbers for tests/python/test_tractor.py.
 
 Run in an environment with the reference simulator installed (it is not a test dependency), from
