@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The tumble Monte Carlo and the guidance tools (touchless.studies.tumbles, touchless.guidance;
 docs/model.md §10): the statistics, the reach map against a direct evaluation, the planner's
 constraint, the re-planned run's frames, and the study end to end at a small size."""
@@ -169,7 +170,7 @@ def test_held_guidance_saves_loads_and_runs_from_a_file(tmp_path):
     assert np.allclose(np.linalg.norm(r.hold_N, axis=1), 1.02 * r.scenario.keep_out_distance_m())
 
 
-@pytest.mark.parametrize("name", ["hold", "hold-15", "hold-stall", "axis-law", "replan"])
+@pytest.mark.parametrize("name", ["hold", "hold-dwell", "hold-15", "hold-stall", "axis-law", "replan"])
 def test_the_study_guidances_are_valid_settings(name):
     from touchless.studies.tumbles import GUIDANCES
 
@@ -234,3 +235,41 @@ def test_charging_options_belong_to_the_charging_study(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "touchless", "study", "tumbles", "--out", str(tmp_path), "--truth",
                           "table3-3"], capture_output=True, text=True, timeout=120)
     assert bad.returncode != 0 and "charging study" in bad.stderr
+
+
+def test_torque_authority_bounds_the_torque_beyond_the_keep_out():
+    """No servicer position at or beyond the keep-out and no potential |phi_S| <= phi_max gives
+    a larger |L_T| than torque_authority: checked at random points the grid did not sample."""
+    s = touchless.scenario("fig8")
+    L_max = guidance.torque_authority(s, directions=1500)
+    it = guidance.truth_interaction(s)
+    rng = np.random.default_rng(30)
+    d_k = s.keep_out_distance_m()
+    worst = 0.0
+    for _ in range(3000):
+        u = rng.normal(size=3)
+        r = d_k * rng.uniform(1.0, 1.3) * u / np.linalg.norm(u)
+        phi_S = rng.uniform(-1, 1) * s.phi_max_V
+        worst = max(worst, float(np.linalg.norm(it.evaluate(r, phi_S, s.phi_T_V).torque(phi_S, s.phi_T_V))))
+    assert worst <= L_max
+    # At the keep-out and at the ends phi_S = +-phi_max, random directions come within the
+    # grid's 5 % margin and its gaps of it: the bound is not loose by more than that.
+    ends = 0.0
+    for _ in range(1500):
+        u = rng.normal(size=3)
+        e = it.evaluate(d_k * u / np.linalg.norm(u), s.phi_max_V, s.phi_T_V)
+        ends = max(ends, *(float(np.linalg.norm(e.torque(p, s.phi_T_V))) for p in (s.phi_max_V, -s.phi_max_V)))
+    assert 0.85 * L_max <= ends <= L_max
+    # A pure minor-axis spin: the energy form of the bound, (1 - sqrt(level)) I_1 omega / L_max.
+    lam, V = np.linalg.eigh(np.asarray(s.mass_properties().inertia_cm_B_kg_m2))
+    w = math.radians(2.0) * V[:, 0]
+    t = guidance.detumble_time_bound_h(s, w, L_max)
+    assert t * 3600 == pytest.approx(max(0.9 * lam[0] * math.radians(2.0),
+                                         lam[0] * math.radians(2.0) - math.sqrt(0.01 * lam[0] * lam[2]) * math.radians(2.0))
+                                     / L_max, rel=1e-12)
+    with pytest.raises(ValueError, match="level"):
+        guidance.detumble_time_bound_h(s, w, L_max, level=1.0)
+    with pytest.raises(ValueError, match="L_max_N_m"):
+        guidance.detumble_time_bound_h(s, w, 0.0)
+    with pytest.raises(ValueError, match="servicer_spheres"):
+        guidance.torque_authority(touchless.scenario("fig8", servicer_spheres=32))

@@ -46,6 +46,11 @@ GUIDANCES: dict[str, dict[str, Any]] = {
                     "hold_slew_h": 3.0},
     "hold": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "guidance": "hold", "replan_h": 4.0,
              "hold_distance_m": 12.75, "hold_stall_ratio": 2.0, "hold_slew_h": 3.0},
+    # The held guidance with a 60 s minimum hold per sign (the dwell): about 30 times fewer
+    # beam transitions at the same extraction (docs/model.md §10.7).
+    "hold-dwell": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "guidance": "hold",
+                   "replan_h": 4.0, "hold_distance_m": 12.75, "hold_stall_ratio": 2.0, "hold_slew_h": 3.0,
+                   "dwell_s": 60.0},
     "hold-8h": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1, "guidance": "hold",
                 "replan_h": 8.0, "hold_distance_m": 12.75, "hold_stall_ratio": 2.0, "hold_slew_h": 3.0},
     # Variants for the Delta-V trade: held at 15 m; the paper's orbit until the spin is mostly
@@ -123,6 +128,7 @@ def tumble_metrics(r: Result) -> dict[str, Any]:
         r.stats.get("min_separation_m", np.linalg.norm(np.asarray(r.r_H, dtype=float), axis=1).min())
     )
     out["switches"] = int(r.stats.get("switches", 0))
+    out["switches_per_h"] = out["switches"] / out["hours_simulated"] if out["hours_simulated"] > 0 else math.nan
     out["engine_wall_s"] = float(r.stats.get("wall_s", math.nan))
     w = np.asarray(r.omega_BN_B[-1], dtype=float)
     n = float(np.linalg.norm(w))
@@ -224,6 +230,18 @@ def tumbles(
         df["state"] = np.arange(len(df))
         frames.append(df)
     runs = pd.concat(frames, ignore_index=True)
+    # The per-state bound (docs/model.md §10.7): a time no guidance can beat, where the truth
+    # is an MSM model the torque authority can be taken from.
+    from ..guidance import detumble_time_bound_h, torque_authority
+
+    try:
+        L_max: float | None = torque_authority(base_s)
+    except ValueError:
+        L_max = None
+    if L_max is not None:
+        w0 = runs[[f"omega0_BN_B_rad_s_{c}" for c in "xyz"]].to_numpy(dtype=float)
+        runs["t_bound_h"] = [detumble_time_bound_h(base_s, w, L_max) for w in w0]
+        runs["t_over_bound"] = runs["t_1e-2_h"] / runs["t_bound_h"]
     atomic_write(out / "tumbles_runs.csv", lambda tmp: runs.to_csv(tmp, index=False))
 
     summary: dict[str, Any] = {
@@ -260,6 +278,13 @@ def tumbles(
             }
         res["min_separation_m"] = _f(sub["min_separation_m"].min())
         res["median_switches"] = _f(np.median(sub["switches"]))
+        if "switches_per_h" in sub:
+            res["median_switches_per_h"] = _f(np.median(sub["switches_per_h"]))
+        if "t_over_bound" in sub:  # not reached: beyond any ratio
+            ratio = np.where(np.isnan(sub["t_over_bound"]), np.inf, sub["t_over_bound"])
+            fin = lambda v: float(v) if math.isfinite(v) else None  # noqa: E731 (inf: not reached)
+            res["t_over_bound"] = {"median": fin(np.median(ratio)), "p90": fin(np.quantile(ratio, 0.9, method="higher")),
+                                   "min": fin(ratio.min()), "L_max_N_m": L_max}
         stalled = sub[sub["T_final_ratio"] > 1e-2]
         res["stalled_minor_axis"] = int((stalled["I_d_ratio"] < 1.2).sum())
         summary["results"][name] = res
