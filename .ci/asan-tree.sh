@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 # Sourced by .ci/sanitize.sh and .ci/sanitize-python.sh: the one sanitized tree (ASan + UBSan,
 # CMake option TOUCHLESS_SANITIZE, -O1 -g1) with the extension _core beside the C++ tests, so
 # the library is built once for both suites. Sets BUILD; configures it (a no-op when it is).

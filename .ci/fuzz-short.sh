@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The short fuzz campaign of CI: every target (tests/fuzz/campaign.sh) from its committed
 # corpus for at most 25 s of fuzzing each (about 100 s in all, after the clang build).
 # The seed is fixed (FUZZ_SEED=1): CI replays the corpus and then tries the same mutations on

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The Python suite against an ASan + UBSan build of the extension touchless._core (g++).
 # The sanitized _core is built by CMake directly in the tree of .ci/sanitize.sh (TOUCHLESS_SANITIZE,
 # TOUCHLESS_BUILD_PYTHON: nothing to build when that ran first), next to a copy of

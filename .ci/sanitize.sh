@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The C++ suite a second time under AddressSanitizer + UndefinedBehaviorSanitizer
 # (CMake option TOUCHLESS_SANITIZE). Any report fails the run (-fno-sanitize-recover).
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Idempotent set-up on Debian 12: the C++ toolchain and libraries from Debian (only the
 # missing ones, without recommends), then .venv with touchless installed editable.
 # Quick when nothing is missing.

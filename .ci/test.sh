@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Every test: set-up, then the C++ suite (Catch2 + benchmark smoke runs) under ctest, then
 # the Python suite under pytest. TOUCHLESS_TEST_PARTS="cpp" or "python" runs one part
 # (.ci/run runs them as separate stages).

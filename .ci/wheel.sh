@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # The wheel that installs without the build tree: `pip wheel .` (scikit-build-core builds the
 # engine against Debian's SUNDIALS and NLopt), `auditwheel repair` copies those shared
 # libraries into the wheel (touchless.libs/, RPATH set; libstdc++, libgcc_s and glibc are the

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Fuzz campaign: N executions of each target, one after another (-jobs=1 equivalent: one
 # process per target). Usage: tests/fuzz/campaign.sh N [target ...]
 #   targets: fuzz_msm fuzz_simulate fuzz_tractor fuzz_table (libFuzzer, clang, ASan + UBSan, build dir build/fuzz)

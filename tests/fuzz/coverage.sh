@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
 # Source coverage reached by the fuzz corpora: builds the libFuzzer targets with clang's
 # source-based coverage (build dir build/fuzz-cov), replays each corpus once (-runs=0) and
 # prints llvm-cov's per-file report of src/ and include/touchless/.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: BSD-3-Clause
 """The files a publication needs (issue 31), read as a package index and a citation tool read
 them: LICENSE is the BSD-3-Clause text, pyproject.toml declares it the PEP 639 way, CITATION.cff
 parses and cites the paper touchless implements, CHANGELOG.md keeps the Keep a Changelog
