@@ -13,6 +13,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import touchless
@@ -116,7 +117,7 @@ def test_readme_commands_run(tmp_path):
 
 def test_guide_python_snippet_runs(tmp_path):
     blocks = _blocks(GUIDE, "python")
-    assert len(blocks) == 2 and "touchless.run(s)" in blocks[0] and "from touchless import fields" in blocks[1]
+    assert len(blocks) == 3 and "touchless.run(s)" in blocks[0] and "from touchless import fields" in blocks[2]
     code = blocks[0].replace("touchless.run(s)", "touchless.run(s, progress=False)")
     code = code.replace("hours=2)", "hours=2, progress=False)")
     out = _run(code + "\nprint('SNIPPET OK', len(df))\n", tmp_path)
@@ -124,10 +125,22 @@ def test_guide_python_snippet_runs(tmp_path):
     assert (tmp_path / "fig8.h5").exists()
 
 
+def test_guide_held_guidance_snippet_runs(tmp_path):
+    code = _blocks(GUIDE, "python")[1]
+    assert 'guidance="hold"' in code
+    out = _run(code, tmp_path)
+    # 2 h re-planned every hour: plans at 0 and 1 h; held at 1.02 x the 12.5 m keep-out.
+    m = re.search(r"^(\d+) hold points; the last \[(.*)\] m in N; ([\d.]+) m closest$", out.strip(), flags=re.M)
+    assert m, out
+    assert int(m.group(1)) == 2
+    assert np.linalg.norm([float(x) for x in m.group(2).split()]) == pytest.approx(1.02 * 12.5, rel=1e-3)
+    assert 12.5 <= float(m.group(3)) <= 17.5
+
+
 @pytest.mark.slow
 def test_guide_fields_snippet_runs(tmp_path, monkeypatch):
     monkeypatch.setenv("TOUCHLESS_BEM_CACHE", str(tmp_path / "cache"))
-    code = _blocks(GUIDE, "python")[1]
+    code = _blocks(GUIDE, "python")[2]
     # Print the last expression so the values are checked, not only that the code ran.
     lines = code.rstrip().splitlines()
     lines[-1] = f"print(repr(({lines[-1].split('#')[0].strip()})))"

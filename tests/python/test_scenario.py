@@ -133,8 +133,9 @@ def test_field_names_cover_to_dict():
     s = touchless.Scenario()
     assert tuple(s.to_dict()) == touchless.Scenario.field_names
     # + integrator, servicer_spheres; + 15 charging_*, 5 sensing_*; + 5 potential-law fields, r0_H_m, v0_H_m_s,
-    # 3 hold_*, keep_out_m; + truth_table (issue 20)
-    assert len(touchless.Scenario.field_names) == 81
+    # 3 hold_*, keep_out_m; + truth_table (issue 20); + guidance, replan_h, replan_when, hold_distance_m,
+    # hold_directions, hold_stall_ratio (the held guidance in the loop)
+    assert len(touchless.Scenario.field_names) == 87
     assert touchless.OrbitOptimizerSettings.field_names == (
         "r_star_m",
         "upper_bound_m",
