@@ -134,3 +134,19 @@ def test_changelog_keeps_the_keep_a_changelog_headings():
     # Unreleased is not empty: it lists what has changed since the last release.
     unreleased = text.split("## [Unreleased]", 1)[1].split("\n## ", 1)[0]
     assert re.search(r"^- \S", unreleased, flags=re.M)
+
+
+def test_every_source_file_carries_the_spdx_line():
+    """Every tracked C++, Python and CI source file names its license in its first lines."""
+    import subprocess
+
+    try:
+        listed = subprocess.run(["git", "-C", str(ROOT), "ls-files", "*.hpp", "*.cpp", "*.hxx", "*.txx", "*.py",
+                                 "*.pyi", ".ci/*"], capture_output=True, text=True, check=True).stdout.split()
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("not a git checkout: the tracked files are not known")
+    files = [f for f in listed if not f.endswith((".supp", ".md"))]
+    assert len(files) > 150
+    missing = [f for f in files if "SPDX-License-Identifier: BSD-3-Clause" not in
+               "\n".join((ROOT / f).read_text().splitlines()[:3])]
+    assert not missing, missing
