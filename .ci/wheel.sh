@@ -27,8 +27,10 @@ PY=${PYTHON:-python3}
 TOOLS=$OUT/tools
 [ -x "$TOOLS/bin/python" ] || "$PY" -m venv "$TOOLS"
 for tool in auditwheel patchelf build twine; do
-  # `build` is a module (python -m build), the others are commands.
-  [ -x "$TOOLS/bin/$tool" ] || "$TOOLS/bin/python" -c "import $tool" 2>/dev/null ||
+  # `build` is a module (python -m build), the others are commands. -P: the work tree's own
+  # build/ directory must not pass for the module (found by CI: it did, and `build` was never
+  # installed).
+  [ -x "$TOOLS/bin/$tool" ] || "$TOOLS/bin/python" -P -c "import $tool" 2>/dev/null ||
     "$TOOLS/bin/pip" install -q --disable-pip-version-check "$tool"
 done
 export PATH="$TOOLS/bin:$PATH"  # auditwheel calls patchelf
@@ -84,7 +86,7 @@ echo "wheel: $(basename "$wheel") ($(du -k "$wheel" | cut -f1) kB) installs and 
 # The sdist: built by `build` (scikit-build-core's sdist, no compilation), checked for the
 # files a publication needs and for build trees that must stay out.
 cd "$ROOT"
-"$TOOLS/bin/python" -m build --sdist -o "$OUT/sdist" .
+"$TOOLS/bin/python" -P -m build --sdist -o "$OUT/sdist" .
 sdist=$(ls "$OUT"/sdist/touchless-*.tar.gz)
 "$PY" - "$sdist" <<'PY'
 import sys, tarfile
