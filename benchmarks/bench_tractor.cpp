@@ -6,9 +6,11 @@
 //   build/ci/benchmarks/bench_tractor --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include "touchless/mission.hpp"
 #include "touchless/tractor.hpp"
 
 namespace {
+using namespace touchless;
 using namespace touchless::tractor;
 
 TugInput law_state() {
@@ -73,7 +75,8 @@ void BM_Reorbit300kmCharging5mA(benchmark::State& st) {
 }
 BENCHMARK(BM_Reorbit300kmCharging5mA)->Unit(benchmark::kMillisecond);
 
-//! The shipped fig8-removal mission (python/touchless/data/missions/fig8-removal.toml).
+//! The shipped fig8-removal mission (python/touchless/data/missions/fig8-removal.toml): the
+//! held detumble on the detumble engine, then the transfer around the target and the tug.
 void BM_Fig8RemovalMission(benchmark::State& st) {
   TugSettings s;
   s.target_model = TugTarget::BoxAndPanel;
@@ -83,18 +86,22 @@ void BM_Fig8RemovalMission(benchmark::State& st) {
   s.rho0_H_m = Vector3d(0, -15, 0);
   s.isp_s = 3000;
   s.output_step_s = 3600;
-  std::vector<TugPhase> ph(3);
-  ph[0].name = "detumble", ph[0].kind = PhaseKind::Detumble, ph[0].L_r_m = 15, ph[0].phi_S_V = 20e3;
-  ph[0].phi_T_V = -20e3, ph[0].potential_law = TugPotential::Switch, ph[0].T_ratio = 0.01, ph[0].max_days = 30;
-  ph[1].name = "transfer", ph[1].kind = PhaseKind::Transfer, ph[1].L_r_m = 15, ph[1].phi_S_V = 0, ph[1].phi_T_V = 0;
-  ph[1].max_days = 0.5;
-  ph[2].name = "tug", ph[2].kind = PhaseKind::Tug, ph[2].L_r_m = 15, ph[2].phi_S_V = 25e3, ph[2].phi_T_V = -25e3;
-  ph[2].delta_a_m = 300e3, ph[2].max_days = 400, ph[2].requires_detumbled = true;
+  Scenario d = preset("fig8");
+  d.guidance = "hold";
+  d.hold_slew_h = 3.0;
+  d.stop_T_ratio = 0.01;
+  d.hours = 30 * 24;
+  d.output_dt_s = 600;
+  std::vector<TugPhase> ph(2);
+  ph[0].name = "transfer", ph[0].kind = PhaseKind::Transfer, ph[0].L_r_m = 15, ph[0].phi_S_V = 0, ph[0].phi_T_V = 0;
+  ph[0].max_days = 2, ph[0].arc_step_deg = 20;
+  ph[1].name = "tug", ph[1].kind = PhaseKind::Tug, ph[1].L_r_m = 15, ph[1].phi_S_V = 25e3, ph[1].phi_T_V = -25e3;
+  ph[1].delta_a_m = 300e3, ph[1].max_days = 400, ph[1].requires_detumbled = true;
   double days = 0;
   for (auto _ : st) {
-    const TugResult r = run_mission(s, ph);
-    days = r.t_end_s / 86400;
-    benchmark::DoNotOptimize(r.delta_a_m);
+    const RemovalResult r = run_removal(d, s, ph);
+    days = r.mission.t_end_s / 86400;
+    benchmark::DoNotOptimize(r.mission.delta_a_m);
   }
   st.counters["days"] = days;
 }

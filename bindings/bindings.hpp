@@ -60,12 +60,10 @@ inline const auto& enum_names(tractor::TugLaw) { return kTugLawNames; }
 inline constexpr EnumNames<tractor::TugTarget, 2> kTugTargetNames{
     {{tractor::TugTarget::Sphere, "sphere"}, {tractor::TugTarget::BoxAndPanel, "box-and-panel"}}};
 inline const auto& enum_names(tractor::TugTarget) { return kTugTargetNames; }
-inline constexpr EnumNames<tractor::TugPotential, 3> kTugPotentialNames{{{tractor::TugPotential::Fixed, "fixed"},
-                                                                         {tractor::TugPotential::Detumble, "detumble"},
-                                                                         {tractor::TugPotential::Switch, "switch"}}};
-inline constexpr EnumNames<tractor::PhaseKind, 3> kPhaseKindNames{{{tractor::PhaseKind::Detumble, "detumble"},
-                                                                  {tractor::PhaseKind::Transfer, "transfer"},
-                                                                  {tractor::PhaseKind::Tug, "tug"}}};
+inline constexpr EnumNames<tractor::TugPotential, 2> kTugPotentialNames{
+    {{tractor::TugPotential::Fixed, "fixed"}, {tractor::TugPotential::Detumble, "detumble"}}};
+inline constexpr EnumNames<tractor::PhaseKind, 2> kPhaseKindNames{
+    {{tractor::PhaseKind::Transfer, "transfer"}, {tractor::PhaseKind::Tug, "tug"}}};
 inline const auto& enum_names(tractor::PhaseKind) { return kPhaseKindNames; }
 inline constexpr EnumNames<tractor::TugCharging, 2> kTugChargingNames{
     {{tractor::TugCharging::Ideal, "ideal"}, {tractor::TugCharging::Charging, "charging"}}};

@@ -2,6 +2,7 @@
 // The electrostatic tractor (include/touchless/tractor.hpp, docs/tractor.md): TugSettings,
 // run_tug, the two tug laws for given states, the ephemerides.
 #include "bindings.hpp"
+#include "touchless/mission.hpp"
 #include "touchless/tractor.hpp"
 
 namespace touchless::python {
@@ -43,22 +44,8 @@ py::dict result_dict(const TugResult& r) {
   d["steps"] = r.steps;
   d["rhs_evals"] = r.rhs_evals;
   d["wall_s"] = r.wall_s;
-  py::list phases;
-  for (const auto& p : r.phases) {
-    py::dict q;
-    q["name"] = p.name;
-    q["kind"] = p.kind;
-    q["exit"] = p.exit;
-    q["t_start_s"] = p.t_start_s;
-    q["t_end_s"] = p.t_end_s;
-    q["delta_a_m"] = p.delta_a_m;
-    q["dv_S_m_s"] = p.dv_S_m_s;
-    q["propellant_kg"] = p.propellant_kg;
-    q["T_ratio_end"] = p.T_ratio_end;
-    q["separation_min_m"] = p.separation_min_m;
-    q["separation_max_m"] = p.separation_max_m;
-    phases.append(q);
-  }
+  py::list phases;  // every field of PhaseSummary, from its one list (visit_members)
+  for (const auto& p : r.phases) phases.append(fields_dict(p));
   d["phases"] = phases;
   return d;
 }
@@ -163,6 +150,24 @@ void bind_tractor(py::module_& m) {
       py::arg("a_diff_N") = Vector3d::Zero(),
       "The engine's tug law for one state (docs/tractor.md §2.2): gains symmetric positive\n"
       "definite, exact relative dynamics fed forward; inputs checked (ValueError naming the field).");
+  m.def(
+      "run_removal",
+      [](const Scenario& detumble, const TugSettings& s, const std::vector<TugPhase>& phases) {
+        RemovalResult r;
+        {
+          py::gil_scoped_release nogil;
+          r = run_removal(detumble, s, phases);
+        }
+        py::dict d = result_dict(r.mission);
+        d["detumble"] = py::cast(std::move(r.detumble));
+        return d;
+      },
+      py::arg("detumble"), py::arg("settings"), py::arg("phases"),
+      "Runs a removal (docs/tractor.md §3.3): the detumble scenario on the detumble engine (its\n"
+      "stop_T_ratio the exit, its hours the longest time), then the phases on the tug engine from\n"
+      "the state it left. The dict of run_mission (phases[0] the detumble's) and 'detumble', the\n"
+      "detumble engine's Result. Bad input raises ValueError naming the field before anything runs.");
+  m.attr("phase_summary_field_names") = field_names_of<PhaseSummary>();
   m.def("sun_position_N", &sun_position_N, py::arg("mjd"), "[m] low-precision geocentric Sun (J2000 equator).");
   m.def("moon_position_N", &moon_position_N, py::arg("mjd"), "[m] low-precision geocentric Moon (J2000 equator).");
   m.def(

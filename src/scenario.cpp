@@ -188,6 +188,8 @@ void validate(const Scenario& s) {
   validate_quaternion(s.quat0_BN, "quat0_BN");
   if (!(s.hours > 0) || !std::isfinite(s.hours) || s.hours > 24.0 * 366)
     fail("hours", s.hours, "must be in (0, 8784]");
+  if (!(s.stop_T_ratio == 0 || (s.stop_T_ratio >= 1e-12 && s.stop_T_ratio < 1)))
+    fail("stop_T_ratio", s.stop_T_ratio, "must be 0 (none) or in [1e-12, 1)");
   require_positive("output_dt_s", s.output_dt_s);
   if (s.output_dt_s > s.hours * 3600) fail("output_dt_s", s.output_dt_s, "exceeds the run duration");
   if (s.hours * 3600 / s.output_dt_s > 5e7)

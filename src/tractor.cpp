@@ -179,11 +179,9 @@ void validate_impl(const TugSettings& s, bool require_tug) {
   if (!(s.detumble_layer > 0 && s.detumble_layer <= 1)) fail("detumble_layer", s.detumble_layer, "must be in (0, 1]");
   if (!(s.detumble_ratio_target == 0 || (s.detumble_ratio_target >= 1e-12 && s.detumble_ratio_target < 1)))
     fail("detumble_ratio_target", s.detumble_ratio_target, "must be 0 (none) or in [1e-12, 1)");
-  if (require_tug && s.potential_law == TugPotential::Switch)
-    throw InvalidInput("potential_law", "switch", "the switch law flips the servicer's sign: not for tugging");
   if (s.target_model == TugTarget::Sphere) {
     if (s.potential_law != TugPotential::Fixed)
-      throw InvalidInput("potential_law", s.potential_law == TugPotential::Detumble ? "detumble" : "switch",
+      throw InvalidInput("potential_law", "detumble",
                          "a sphere target feels no torque: use target_model = 'box-and-panel'");
     if (s.omega0_B_deg_s.norm() > 0)
       fail("omega0_B_deg_s", s.omega0_B_deg_s.norm(), "a sphere target has no attitude: use target_model = 'box-and-panel'");
@@ -265,6 +263,11 @@ TugSettings phase_settings(const TugSettings& base, const TugPhase& p) {
 //! Validates a phase, naming its fields "phases[i].<field>".
 void validate_phase(const TugSettings& base, const TugPhase& p, size_t i) {
   const std::string prefix = "phases[" + std::to_string(i) + "].";
+  if (!(p.arc_step_deg == 0 || (p.arc_step_deg >= 1 && p.arc_step_deg <= 90)))
+    detail::fail(prefix + "arc_step_deg", p.arc_step_deg, "must be 0 (the set-point at once) or in [1, 90] deg");
+  if (p.arc_step_deg > 0 && base.law == TugLaw::Reference)
+    detail::fail(prefix + "arc_step_deg", p.arc_step_deg,
+                 "the walk may pass |phi| = 90 deg, where the reference law is singular: use law = 'engine'");
   try {
     validate_impl(phase_settings(base, p), p.kind == PhaseKind::Tug);
   } catch (const InvalidInput& e) {
@@ -357,15 +360,6 @@ struct Model {
     return mid - half * std::tanh(slope / (s.detumble_layer * scale));
   }
 
-  //! The servicer potential of the switch law (the paper's, eq 11, smoothed): the sign that
-  //! makes the phi_S phi_T L_ST term drain the spin, the others being even in phi_S.
-  double switch_potential(const Vector3d& w, const Vector3d& L_ST) const {
-    const double phi = std::abs(s.phi_S_V);
-    const double sw = s.phi_T_V * w.dot(L_ST), scale = std::abs(s.phi_T_V) * w.norm() * L_ST.norm();
-    if (!(scale > 0)) return phi;
-    return -phi * std::tanh(sw / (s.detumble_layer * scale));
-  }
-
   //! Non-Keplerian, non-electrostatic acceleration of a craft of mass m, area A at r.
   Vector3d perturbation(const Vector3d& r, double m, double area, const Vector3d& sun, const Vector3d& moon) const {
     Vector3d a = Vector3d::Zero();
@@ -398,7 +392,6 @@ struct Model {
       msm.resize(m);
       msm.evaluate(BN * (-rho), s.phi_S_V, s.phi_T_V, m);  // servicer from the target CM, in B
       if (s.potential_law == TugPotential::Detumble) e.phi_T = detumble_potential(w, m.L_ST_B, m.L_TT_B);
-      if (s.potential_law == TugPotential::Switch) e.phi_S = switch_potential(w, m.L_ST_B);
       e.L_T_B = m.torque(e.phi_S, e.phi_T);
       e.F_es_S = -(BN.transpose() * m.force_target(e.phi_S, e.phi_T));
       if (charges && (e.phi_T != s.phi_T_V || e.phi_S != s.phi_S_V)) msm.evaluate(BN * (-rho), e.phi_S, e.phi_T, m);
@@ -572,52 +565,102 @@ TugResult run_tug(const TugSettings& s) {
   return r;
 }
 
-TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phases) {
+namespace {
+//! The set-points of a phase with arc_step_deg > 0 (TugPhase::arc_step_deg), from rho_H (the
+//! target from the servicer, servicer Hill frame) at the phase's start: (L_r, theta, phi) out
+//! (or in) to L_r at the start direction, then along the great circle to the phase's own.
+std::vector<Vector3d> arc_set_points(const TugPhase& p, const Vector3d& rho_H) {
+  const Vector3d goal(p.L_r_m, p.theta_r_deg * kDegR, p.phi_r_deg * kDegR);
+  const Vector3d u0 = rho_H.normalized(), u1 = spherical_frame_SH(goal.y(), goal.z()).row(0).transpose();
+  const double angle = std::atan2(u0.cross(u1).norm(), u0.dot(u1));
+  const int k = int(std::ceil(angle / (p.arc_step_deg * kDegR) - 1e-9));
+  Vector3d axis = u0.cross(u1);
+  if (axis.norm() < 1e-9 * std::max(1.0, angle)) {  // (anti)parallel: any great circle through u0
+    Eigen::Index i;
+    u0.cwiseAbs().minCoeff(&i);
+    axis = u0.cross(Vector3d::Unit(i));
+  }
+  axis.normalize();
+  const auto spherical = [&](const Vector3d& u) {
+    return Vector3d(p.L_r_m, std::atan2(u.x(), -u.y()), std::asin(std::clamp(-u.z(), -1.0, 1.0)));
+  };
+  std::vector<Vector3d> out{spherical(u0)};
+  for (int j = 1; j < k; ++j) {
+    const double a = angle * j / k;
+    out.push_back(spherical(std::cos(a) * u0 + std::sin(a) * axis.cross(u0)));
+  }
+  if (k >= 1) out.push_back(goal);
+  return out;
+}
+}  // namespace
+
+void validate_mission(const TugSettings& base, const std::vector<TugPhase>& phases, size_t offset,
+                      bool after_detumble) {
   if (phases.empty()) throw InvalidInput("phases", "[]", "a mission needs at least one phase");
   for (size_t i = 0; i < phases.size(); ++i) {
-    validate_phase(base, phases[i], i);
-    if (phases[i].requires_detumbled) {
-      bool ok = false;
-      for (size_t j = 0; j < i; ++j) ok = ok || (phases[j].kind == PhaseKind::Detumble && phases[j].T_ratio > 0);
-      if (phases[i].kind != PhaseKind::Tug || !ok)
-        throw InvalidInput("phases[" + std::to_string(i) + "].requires_detumbled", "true",
-                           phases[i].kind != PhaseKind::Tug
-                               ? "only a tug phase waits for the detumble"
-                               : "no earlier detumble phase has a T_ratio exit: the tug could never start");
-    }
+    validate_phase(base, phases[i], offset + i);
+    if (phases[i].requires_detumbled && (phases[i].kind != PhaseKind::Tug || !after_detumble))
+      throw InvalidInput("phases[" + std::to_string(offset + i) + "].requires_detumbled", "true",
+                         phases[i].kind != PhaseKind::Tug
+                             ? "only a tug phase waits for the detumble"
+                             : "no detumble phase comes first (a removal's first phase, kind 'detumble'): the tug "
+                               "could never start");
   }
+}
+
+namespace {
+constexpr double kInfTime = std::numeric_limits<double>::infinity();
+
+//! run_mission and run_mission_from: h null, the mission's own initial state; else from h.
+TugResult run_mission_impl(const TugSettings& base, const std::vector<TugPhase>& phases, const Handover* h,
+                           size_t offset) {
+  validate_mission(base, phases, offset, h != nullptr);
   const auto wall0 = std::chrono::steady_clock::now();
   const TugSettings& s = base;
   Model model(phase_settings(base, phases.front()));
-  // Initial state: the servicer on its elements; the target at rho0 (Hill) with the same velocity.
-  Elements el{s.a0_m, s.e0, s.i0_deg * kDegR, s.raan0_deg * kDegR, s.argp0_deg * kDegR, s.f0_deg * kDegR};
-  Vector3d r_S, v_S;
-  elements_to_rv(s.mu_m3_s2, el, r_S, v_S);
-  const Vector3d rho0 = hill_frame(r_S, v_S).HN.transpose() * s.rho0_H_m;
   State y0;
-  y0.segment<3>(Idx::rT) = r_S + rho0;
-  y0.segment<3>(Idx::vT) = v_S;
-  y0.segment<3>(Idx::rho) = rho0;
-  y0.segment<3>(Idx::rhod).setZero();
-  y0[Idx::mS] = s.servicer_mass_kg;
-  y0[Idx::dvS] = y0[Idx::dvT] = y0[Idx::work] = 0;
-  const double s2 = s.sigma0_BN.squaredNorm();
-  y0.segment<4>(Idx::quat) << (1 - s2) / (1 + s2), 2 * s.sigma0_BN / (1 + s2);
-  y0.segment<3>(Idx::omega) = s.omega0_B_deg_s * kDegR;
+  const double t0 = h ? h->t_s : 0.0;
+  if (h) {
+    y0.segment<3>(Idx::rT) = h->r_T_N;
+    y0.segment<3>(Idx::vT) = h->v_T_N;
+    y0.segment<3>(Idx::rho) = h->rho_N;
+    y0.segment<3>(Idx::rhod) = h->rhod_N;
+    y0[Idx::mS] = h->m_S_kg;
+    y0[Idx::dvS] = h->dv_S_m_s;
+    y0[Idx::dvT] = y0[Idx::work] = 0;
+    y0.segment<4>(Idx::quat) = h->quat_BN;
+    y0.segment<3>(Idx::omega) = h->omega_BN_B;
+    if (!y0.allFinite()) throw InvalidInput("handover", "non-finite", "the state handed over is not finite");
+  } else {
+    // The servicer on its elements; the target at rho0 (Hill) with the same velocity.
+    Elements el{s.a0_m, s.e0, s.i0_deg * kDegR, s.raan0_deg * kDegR, s.argp0_deg * kDegR, s.f0_deg * kDegR};
+    Vector3d r_S, v_S;
+    elements_to_rv(s.mu_m3_s2, el, r_S, v_S);
+    const Vector3d rho0 = hill_frame(r_S, v_S).HN.transpose() * s.rho0_H_m;
+    y0.segment<3>(Idx::rT) = r_S + rho0;
+    y0.segment<3>(Idx::vT) = v_S;
+    y0.segment<3>(Idx::rho) = rho0;
+    y0.segment<3>(Idx::rhod).setZero();
+    y0[Idx::mS] = s.servicer_mass_kg;
+    y0[Idx::dvS] = y0[Idx::dvT] = y0[Idx::work] = 0;
+    const double s2 = s.sigma0_BN.squaredNorm();
+    y0.segment<4>(Idx::quat) << (1 - s2) / (1 + s2), 2 * s.sigma0_BN / (1 + s2);
+    y0.segment<3>(Idx::omega) = s.omega0_B_deg_s * kDegR;
+  }
 
-  model.lit = model.charged ? (model.shadow_function(0.0, y0.segment<3>(Idx::rT)) > 0 ? 1 : 0) : 1;
+  model.lit = model.charged ? (model.shadow_function(t0, y0.segment<3>(Idx::rT)) > 0 ? 1 : 0) : 1;
   UserData ud;
   ud.model = &model;
   const double a0 = semimajor_axis(s.mu_m3_s2, y0.segment<3>(Idx::rT), y0.segment<3>(Idx::vT));
   ud.a0_T = a0;
-  ud.T0 = model.T_rot(y0);
+  ud.T0 = h ? h->T0_J : model.T_rot(y0);
   ud.contact_m = s.servicer_radius_m + target_bound_m(s);
   const double E0 = model.energy_T(y0);
 
   TugResult res;
   const auto& cols = tug_columns();
   std::vector<Eigen::VectorXd> rows;
-  double phase_index = 0;
+  double phase_index = h ? h->phase_index : 0.0;
   auto record = [&](double t, const State& y) {
     Model::Eval e;
     model.eval(t, y, e, true);
@@ -658,7 +701,7 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
   if (!cv.mem) throw NumericalError("CVodeCreate failed");
   std::string message;
   check(CVodeSetErrHandlerFn(cv.mem, keep_message, &message), "CVodeSetErrHandlerFn");
-  check(CVodeInit(cv.mem, cb_rhs, 0.0, cv.y), "CVodeInit");
+  check(CVodeInit(cv.mem, cb_rhs, t0, cv.y), "CVodeInit");
   check(CVodeSVtolerances(cv.mem, s.rtol, cv.atol), "CVodeSVtolerances");
   check(CVodeSetUserData(cv.mem, &ud), "CVodeSetUserData");
   cv.nls = SUNNonlinSol_FixedPoint(cv.y, 0, cv.ctx);
@@ -670,15 +713,15 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
   check(CVodeSetRootDirection(cv.mem, dir), "CVodeSetRootDirection");
   check(CVodeSetNoInactiveRootWarn(cv.mem), "CVodeSetNoInactiveRootWarn");
 
-  record(0.0, y0);
-  double t = 0;
-  bool detumbled = false, stop = false;
+  record(t0, y0);
+  double t = t0;
+  bool detumbled = h && h->detumbled, stop = false;
   State y = y0;
   for (size_t ip = 0; ip < phases.size() && !stop; ++ip) {
     const TugPhase& ph = phases[ip];
     PhaseSummary sum;
     sum.name = ph.name;
-    sum.kind = ph.kind == PhaseKind::Detumble ? "detumble" : ph.kind == PhaseKind::Transfer ? "transfer" : "tug";
+    sum.kind = ph.kind == PhaseKind::Transfer ? "transfer" : "tug";
     sum.t_start_s = t;
     if (ph.requires_detumbled && !detumbled) {
       sum.exit = "not-started";
@@ -688,7 +731,7 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
       res.message = "phase '" + ph.name + "' requires the detumble, which did not reach its T_ratio";
       break;
     }
-    phase_index = double(ip);
+    phase_index = (h ? h->phase_index : 0.0) + double(ip);
     const size_t first_row = rows.size();
     if (ip > 0) {
       model.apply(phase_settings(base, ph));
@@ -700,8 +743,28 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
     const double t_end = t + ph.max_days * 86400.0;
     check(CVodeSetStopTime(cv.mem, t_end), "CVodeSetStopTime");
     sum.exit = "time";
+    // arc_step_deg: the set-points of the walk, each held for an equal share of the phase.
+    std::vector<Vector3d> walk;
+    if (ph.arc_step_deg > 0) {
+      const Vector3d r_S = y.segment<3>(Idx::rT) - y.segment<3>(Idx::rho);
+      const Vector3d v_S = y.segment<3>(Idx::vT) - y.segment<3>(Idx::rhod);
+      walk = arc_set_points(ph, hill_frame(r_S, v_S).HN * y.segment<3>(Idx::rho));
+    }
+    size_t next_point = 0;
+    double t_point = kInfTime;
+    const auto take_point = [&]() {  // the walk's next set-point from now on
+      const Vector3d& X = walk[next_point++];
+      model.gains.L_r_m = X.x(), model.gains.theta_r_rad = X.y(), model.gains.phi_r_rad = X.z();
+      t_point = next_point < walk.size() ? sum.t_start_s + double(next_point) * ph.max_days * 86400.0 / double(walk.size())
+                                         : kInfTime;
+    };
+    if (!walk.empty()) {
+      take_point();
+      check(CVodeReInit(cv.mem, t, cv.y), "CVodeReInit");
+    }
     for (long k = 1;; ++k) {
-      const double tout = std::min(sum.t_start_s + k * s.output_step_s, t_end);
+      const double t_grid = std::min(sum.t_start_s + k * s.output_step_s, t_end);
+      const double tout = std::min(t_grid, t_point);
       const int flag = CVode(cv.mem, tout, cv.y, &t, CV_NORMAL);
       y = Eigen::Map<const State>(N_VGetArrayPointer(cv.y));
       if (flag < 0) {
@@ -720,6 +783,12 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
         break;
       }
       record(t, y);
+      if (flag != CV_ROOT_RETURN && t >= t_point) {
+        take_point();  // the walk's next set-point: the right-hand side jumps here
+        check(CVodeReInit(cv.mem, t, cv.y), "CVodeReInit");
+        if (t < t_grid) --k;
+        continue;
+      }
       if (flag == CV_ROOT_RETURN) {
         int found[4] = {0, 0, 0, 0};
         CVodeGetRootInfo(cv.mem, found);
@@ -774,6 +843,17 @@ TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phas
   res.T_rot_ratio = ud.T0 > 0 ? at("T_rot_J") / ud.T0 : 0.0;
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
+}
+
+}  // namespace
+
+TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phases) {
+  return run_mission_impl(base, phases, nullptr, 0);
+}
+
+TugResult run_mission_from(const TugSettings& base, const std::vector<TugPhase>& phases, const Handover& h,
+                           size_t phase_offset) {
+  return run_mission_impl(base, phases, &h, phase_offset);
 }
 
 }  // namespace touchless::tractor

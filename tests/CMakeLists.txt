@@ -30,6 +30,7 @@ touchless_add_test(test_fuzz_regressions)
 touchless_add_test(test_charging)  # charging dynamics, docs/charging.md
 touchless_add_test(test_charging_loop)  # charging in the event loop, docs/charging.md "In the engine"
 touchless_add_test(test_tractor)  # the electrostatic tractor, docs/tractor.md
+touchless_add_test(test_mission)  # a removal: the detumble engine, then the tug (docs/tractor.md §3.3)
 touchless_add_test(test_sensing)  # the controller's potential readings, docs/charging.md §11
 touchless_add_test(test_integrator)  # Lawson-DP5 against tight solutions (docs/model.md §8)
 touchless_add_test(test_potential_law)  # the potential-law seam, hysteresis, keep-out (docs/model.md §10)

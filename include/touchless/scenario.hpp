@@ -149,6 +149,9 @@ struct Scenario {
   double hold_stall_ratio = 2.0;       //!< I_d / I_min at or below which the spin counts as stalled
   double keep_out_m = 0.0;  //!< [m] smallest allowed separation, > contact (0: contact + 1.28 m, geometry.hpp)
   double hours = 240.0;
+  //! Exit: the run ends at the first output sample where T/T(0) <= stop_T_ratio (0: none);
+  //! RunStats::exit then says "T-ratio" (a mission's detumble phase, docs/tractor.md §3.2).
+  double stop_T_ratio = 0.0;
   double output_dt_s = 60.0;
 
   // --- Integrator (docs/model.md §8; tolerances per state block) ---
@@ -306,6 +309,8 @@ void visit_members(FieldTag<Scenario>, V&& v) {
     "(target bounding sphere + servicer radius); 0 (DEFAULT): the contact distance + 1.28 m (12.5 m for the\n"
     "box-and-panel's Table 3 truth); RunStats.min_separation_m records the smallest |r|");
   v("hours", &S::hours, "[h] duration (DEFAULT 240)");
+  v("stop_T_ratio", &S::stop_T_ratio,
+    "end the run at the first output sample where T/T(0) <= this (0: none; else in [1e-12, 1))");
   v("output_dt_s", &S::output_dt_s, "[s] output grid spacing");
   // Integrator, docs/model.md §8.
   v("integrator", &S::integrator,

@@ -47,6 +47,7 @@ struct RunStats {
   long charging_window_restarts = 0;     //!< restarts where an averaged window closed without a switch
   double min_separation_m = 0;           //!< [m] smallest |r| on the output grid and at the switches
   long replans = 0;                      //!< hold points chosen by guidance "hold"
+  std::string exit = "time";             //!< how a completed run ended: "time" or "T-ratio" (stop_T_ratio)
 };
 
 //! The fields of RunStats (fields.hpp): v(name, member, doc); Result.stats in Python.
@@ -86,6 +87,7 @@ void visit_members(FieldTag<RunStats>, V&& v) {
   v("min_separation_m", &S::min_separation_m,
     "[m] smallest servicer-to-target-CM distance on the output grid and at the switches (compare keep_out_m)");
   v("replans", &S::replans, "hold points chosen by guidance 'hold' (t = 0 and the re-plans that moved it)");
+  v("exit", &S::exit, "how a completed run ended: 'time' (its hours) or 'T-ratio' (Scenario stop_T_ratio reached)");
 }
 
 //! Time histories on the output grid (docs/model.md §3-§4) and run statistics.

@@ -220,6 +220,11 @@ class Simulator final : public Callbacks {
       if (t >= tout - eps) {
         record(res, k++, tout, y);
         if (!in_dwell_ && a == Advance::Reached && integ.quiet_point(t, y)) ++res.stats.handovers;
+        // The exit of a detumble phase: checked on the output grid, so t(exit) is a sample time.
+        if (s_.stop_T_ratio > 0 && res.T_J[k - 1] <= s_.stop_T_ratio * res.T_J[0]) {
+          res.stats.exit = "T-ratio";
+          break;
+        }
       }
       if (event_first && t >= t_event - eps) {
         // Closing an averaged window changes the right-hand side from the mean to the held

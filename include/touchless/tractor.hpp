@@ -291,15 +291,16 @@ enum class TugLaw { Engine, Reference };  //!< tug_thrust (default) or et_spheri
 //! box-and-panel (Table 3 three-sphere MSM about its CM, its inertia; attitude integrated).
 enum class TugTarget { Sphere, BoxAndPanel };
 //! The potentials while tugging: fixed, or the target's magnitude modulated (sign kept) to
-//! drain its spin while it is tugged (docs/tractor.md §2.3).
-//! Switch: the paper's detumble law (the servicer's sign chosen to drain the spin, smoothed),
-//! for detumble phases.
-enum class TugPotential { Fixed, Detumble, Switch };
+//! drain its spin while it is tugged (docs/tractor.md §2.3). The detumble before the tug is
+//! the detumble engine's (a removal's first phase, include/touchless/mission.hpp), with its
+//! potential laws (potential_law.hpp): this engine has no copy of eq (11).
+enum class TugPotential { Fixed, Detumble };
 //! Where the potentials come from: as set (ideal), or the charging model's equilibrium with
 //! the beam and emitter tracking the set values, in sunlight or in eclipse (docs/tractor.md §2.4).
 enum class TugCharging { Ideal, Charging };
-//! What a mission phase is for (docs/tractor.md §3.2).
-enum class PhaseKind { Detumble, Transfer, Tug };
+//! What a phase of this engine is for (docs/tractor.md §3.2); a removal's detumble phase runs
+//! on the detumble engine (mission.hpp).
+enum class PhaseKind { Transfer, Tug };
 
 //! Every parameter of a tug run (docs/tractor.md §3), with Basilisk's reorbit scenario's values
 //! as defaults except mu and k_c (the engine's; reference_scenario() sets Basilisk's).
@@ -425,7 +426,12 @@ struct TugPhase {
   double max_days = 1.0;                                    //!< [d] the phase ends after this at the latest
   double delta_a_m = 0.0;                                   //!< [m] ends when a rose this much in the phase (0: none)
   double T_ratio = 0.0;                                     //!< ends when T_rot/T_rot0 (mission start) falls to this (0: none)
-  bool requires_detumbled = false;  //!< a tug phase that may start only once a detumble phase reached its T_ratio
+  bool requires_detumbled = false;  //!< a tug phase that may start only once the removal's detumble phase reached its T_ratio
+  //! [deg] > 0: the set-point walks from the phase's start direction to its own along the great
+  //! circle, first out (or in) to L_r_m, then in steps of at most this angle, each held for an
+  //! equal share of max_days, so that the path stays near L_r_m around the target; 0: the
+  //! set-point at once (the PD's straight path, which may cross the target).
+  double arc_step_deg = 0.0;
 };
 
 template <class V>
@@ -443,7 +449,9 @@ void visit_members(FieldTag<TugPhase>, V&& v) {
   v("max_days", &S::max_days, "[d] the longest the phase lasts");
   v("delta_a_m", &S::delta_a_m, "[m] exit when the target's a rose this much during the phase (0: none)");
   v("T_ratio", &S::T_ratio, "exit when T_rot/T_rot0 falls to this (0: none)");
-  v("requires_detumbled", &S::requires_detumbled, "tug phase: start only after a detumble phase reached its T_ratio");
+  v("requires_detumbled", &S::requires_detumbled, "tug phase: start only after the removal's detumble phase reached its T_ratio");
+  v("arc_step_deg", &S::arc_step_deg,
+    "[deg] > 0: the set-point walks around the target along the great circle in steps of at most this (0: at once)");
 }
 
 //! What one phase did.
@@ -451,7 +459,27 @@ struct PhaseSummary {
   std::string name, kind, exit;  //!< exit: time | delta-a | detumbled | contact | failed | not-started
   double t_start_s = 0, t_end_s = 0, delta_a_m = 0, dv_S_m_s = 0, propellant_kg = 0, T_ratio_end = 0;
   double separation_min_m = 0, separation_max_m = 0;
+  long switches = 0;      //!< servicer sign changes (a detumble phase; 0 in this engine's phases)
+  double beam_energy_J = 0;  //!< [J] electron-beam energy (a detumble phase with charging on)
 };
+
+template <class V>
+void visit_members(FieldTag<PhaseSummary>, V&& v) {
+  using S = PhaseSummary;
+  v("name", &S::name, "phase name");
+  v("kind", &S::kind, "'detumble', 'transfer' or 'tug'");
+  v("exit", &S::exit, "time | delta-a | detumbled | contact | failed | not-started");
+  v("t_start_s", &S::t_start_s, "[s] start");
+  v("t_end_s", &S::t_end_s, "[s] end");
+  v("delta_a_m", &S::delta_a_m, "[m] rise of the target's osculating semimajor axis in the phase");
+  v("dv_S_m_s", &S::dv_S_m_s, "[m/s] servicer thrust Delta-V in the phase");
+  v("propellant_kg", &S::propellant_kg, "[kg] propellant used in the phase");
+  v("T_ratio_end", &S::T_ratio_end, "T_rot/T_rot0 (mission start) at the phase's end");
+  v("separation_min_m", &S::separation_min_m, "[m] smallest separation on the phase's samples");
+  v("separation_max_m", &S::separation_max_m, "[m] largest separation on the phase's samples");
+  v("switches", &S::switches, "servicer sign changes (beam transitions) in the phase");
+  v("beam_energy_J", &S::beam_energy_J, "[J] electron-beam energy in the phase (charging on)");
+}
 
 //! The reference simulator's reorbit scenario (scenarioDebrisReorbitET of bsk 2.12.1):
 //! Basilisk's GM and k_c, the tug law in its reference form.
@@ -540,6 +568,30 @@ TugResult run_tug(const TugSettings& s);
 //! are not used). Throws InvalidInput naming "phases[i].field" for a phase that cannot run,
 //! and for a sequence that cannot start.
 TugResult run_mission(const TugSettings& base, const std::vector<TugPhase>& phases);
+
+//! Throws InvalidInput naming "phases[offset + i].field" for a phase list that cannot run;
+//! after_detumble: a removal's detumble phase comes first (a tug may require it).
+void validate_mission(const TugSettings& base, const std::vector<TugPhase>& phases, size_t offset,
+                      bool after_detumble);
+
+//! Where an earlier phase (a removal's detumble, mission.hpp) left the pair: the state this
+//! engine continues from, in its own variables.
+struct Handover {
+  double t_s = 0;                                   //!< [s] mission time
+  Vector3d r_T_N = Vector3d::Zero(), v_T_N = Vector3d::Zero();  //!< [m, m/s] target orbit
+  Vector3d rho_N = Vector3d::Zero(), rhod_N = Vector3d::Zero(); //!< [m, m/s] r_T - r_S and its inertial rate
+  Eigen::Vector4d quat_BN = Eigen::Vector4d(1, 0, 0, 0);        //!< target attitude, scalar first
+  Vector3d omega_BN_B = Vector3d::Zero();           //!< [rad/s] target rate
+  double m_S_kg = 0, dv_S_m_s = 0;                  //!< [kg] servicer mass, [m/s] its Delta-V so far
+  double T0_J = 0;           //!< [J] the target's rotational energy at the mission's start
+  bool detumbled = false;    //!< the earlier phase reached its T_ratio (requires_detumbled)
+  double phase_index = 0;    //!< the "phase" column of this engine's first phase
+};
+
+//! run_mission continuing from `h` (phase_offset phases ran before: the "phase" column and
+//! the phases[i] of error messages count from it); base's initial orbit and state are unused.
+TugResult run_mission_from(const TugSettings& base, const std::vector<TugPhase>& phases, const Handover& h,
+                           size_t phase_offset);
 
 //! Electrostatic force on the servicer [N] and the charges [C] of the two spheres at
 //! separation rho = r_T - r_S (2 x 2 MSM: exact for two spheres, mutual capacitance included).

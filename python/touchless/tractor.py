@@ -8,6 +8,11 @@
 
 Settings are a ``TugSettings`` (every field with its unit in ``TugSettings.field_info``), a
 dict of its fields, or a TOML file with a ``[tug]`` table; keywords override any of them.
+
+A mission whose first phase has ``kind = "detumble"`` is a removal (docs/tractor.md §3.3): that
+phase is a run of the detumble engine (``touchless.simulate``: any guidance, law, model,
+charging, sensing), its ``scenario`` table the Scenario fields; the tug phases follow from the
+state it left, and ``result.detumble`` holds its Result.
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ from .models import read_toml
 from ._core import TugPhase, TugSettings, et_spherical_reference, reference_tug_scenario, tug_thrust
 
 __all__ = [
+    "DetumblePhase",
     "TugPhase",
     "TugResult",
     "TugSettings",
@@ -99,6 +105,8 @@ class TugResult:
     rhs_evals: int
     wall_s: float
     phases: list[dict[str, Any]] = field(default_factory=list)
+    #: a removal's detumble phase: the detumble engine's Result (every array; savable, viewable)
+    detumble: Any = field(default=None, repr=False)
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.series[name]
@@ -120,7 +128,7 @@ class TugResult:
             "separation_min_m": self.min_separation_m,
             "separation_max_m": self.max_separation_m,
             "T_rot_ratio": self.T_rot_ratio,
-            "thrust_final_mN": float(self.series["thrust_N"][-1] * 1e3),
+            "thrust_final_mN": float(self.series["thrust_N"][-1] * 1e3) if len(self.series["thrust_N"]) else 0.0,
             "wall_s": self.wall_s,
         }
 
@@ -144,11 +152,72 @@ def _result(s: TugSettings, d: dict[str, Any]) -> TugResult:
     return TugResult(settings=s, series=series, **d)
 
 
-def _phase(p: TugPhase | dict[str, Any], i: int) -> TugPhase:
-    if isinstance(p, TugPhase):
+@dataclass
+class DetumblePhase:
+    """A removal's first phase, run by the detumble engine (docs/tractor.md §3.3).
+
+    ``scenario``: Scenario fields (``base``: the preset, default ``"fig8"``), e.g.
+    ``{"guidance": "hold"}``. The mission fills what it owns: the tumble (the tug settings'
+    ``omega0_B_deg_s`` and ``sigma0_BN``), the servicer's radius and mass, ``k_c``, ``hours``
+    (``max_days``) and ``stop_T_ratio`` (``T_ratio``); the scenario may repeat them only with
+    the same values."""
+
+    name: str = "detumble"
+    T_ratio: float = 0.01
+    max_days: float = 30.0
+    scenario: dict[str, Any] = field(default_factory=dict)
+
+    KEYS = ("name", "kind", "T_ratio", "max_days", "scenario")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], i: int = 0) -> "DetumblePhase":
+        for k in d:
+            if k not in cls.KEYS:
+                raise ValueError(f"phases[{i}].{k} = {d[k]!r}: unknown field of a detumble phase; known: "
+                                 f"{', '.join(cls.KEYS)} (the detumble engine's fields go in its 'scenario' table)")
+        if d.get("kind", "detumble") != "detumble":
+            raise ValueError(f"phases[{i}].kind = {d['kind']!r}: a DetumblePhase has kind 'detumble'")
+        sc = d.get("scenario", {})
+        if not isinstance(sc, dict):
+            raise TypeError(f"phases[{i}].scenario = {sc!r}: expected a table of Scenario fields")
+        for k in ("T_ratio", "max_days"):
+            v = d.get(k, getattr(cls, k))
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+                raise ValueError(f"phases[{i}].{k} = {v!r}: must be a positive number")
+        return cls(name=str(d.get("name", "detumble")), T_ratio=float(d.get("T_ratio", cls.T_ratio)),
+                   max_days=float(d.get("max_days", cls.max_days)), scenario=dict(sc))
+
+    def build(self, s: TugSettings) -> Any:
+        """The Scenario this phase runs, for the mission's settings ``s``."""
+        from .scenarios import scenario
+
+        sc = dict(self.scenario)
+        base = sc.pop("base", "fig8")
+        w = np.radians(np.asarray(s.omega0_B_deg_s, dtype=float))
+        sig = np.asarray(s.sigma0_BN, dtype=float)
+        s2 = float(sig @ sig)
+        owned = {"name": self.name, "omega0_BN_B_rad_s": w.tolist(),
+                 "quat0_BN": [(1 - s2) / (1 + s2), *(2 * sig / (1 + s2)).tolist()],
+                 "servicer_radius_m": s.servicer_radius_m, "servicer_mass_kg": s.servicer_mass_kg, "k_c": s.k_c,
+                 "hours": 24.0 * self.max_days, "stop_T_ratio": self.T_ratio}
+        for k, v in owned.items():
+            if k in sc and k != "name" and not np.allclose(np.asarray(sc[k], dtype=float), np.asarray(v), rtol=0,
+                                                            atol=0):
+                raise ValueError(f"phases[0].scenario.{k} = {sc[k]!r}: the mission sets it to {v!r} "
+                                 "(from the tug settings or the phase); set it there")
+        try:
+            return scenario(base, **{**sc, **owned})
+        except ValueError as e:
+            raise ValueError(f"phases[0].scenario: {e}") from e
+
+
+def _phase(p: TugPhase | DetumblePhase | dict[str, Any], i: int) -> TugPhase | DetumblePhase:
+    if isinstance(p, (TugPhase, DetumblePhase)):
         return p
     if not isinstance(p, dict):
-        raise TypeError(f"phases[{i}] = {p!r}: expected a TugPhase or a dict of its fields")
+        raise TypeError(f"phases[{i}] = {p!r}: expected a TugPhase, a DetumblePhase or a dict of its fields")
+    if p.get("kind") == "detumble":
+        return DetumblePhase.from_dict(p, i)
     try:
         return TugPhase.from_dict(p)
     except ValueError as e:
@@ -171,10 +240,24 @@ def mission(base: TugSettings | dict[str, Any] | str | None = None,
     if not phases:
         raise ValueError("phases = []: a mission needs at least one phase")
     ps = [_phase(p, i) for i, p in enumerate(phases)]
+    for i, p in enumerate(ps[1:], start=1):
+        if isinstance(p, DetumblePhase):
+            raise ValueError(f"phases[{i}].kind = 'detumble': only a removal's first phase detumbles "
+                             "(the detumble engine's run)")
+    if isinstance(ps[0], DetumblePhase):
+        if len(ps) < 2:
+            raise ValueError("phases: a removal needs phases after its detumble (a transfer or a tug)")
+        d = _core.run_removal(ps[0].build(s), s, ps[1:])
+        from .result import Result
+
+        detumble = d.pop("detumble")
+        r = _result(s, d)
+        r.detumble = Result.from_core(detumble)
+        return r
     return _result(s, _core.run_mission(s, ps))
 
 
-def load_mission(path: str | Path) -> tuple[TugSettings, list[TugPhase]]:
+def load_mission(path: str | Path) -> tuple[TugSettings, list[TugPhase | DetumblePhase]]:
     """A mission file: the settings in ``[tug]`` (as :func:`load_settings`) and the phases as
     ``[[phase]]`` tables of TugPhase fields. Errors name the file, the phase and the field."""
     p = Path(path)

@@ -45,7 +45,7 @@ void set_field(TugSettings& s, FuzzedDataProvider& p) {
     case 20: s.isp_s = value(p, 1, 1e4); break;
     case 21: s.target_model = p.ConsumeBool() ? TugTarget::BoxAndPanel : TugTarget::Sphere; break;
     case 22: s.omega0_B_deg_s = Vector3d(value(p, -5, 5), value(p, -5, 5), value(p, -5, 5)); break;
-    case 23: s.potential_law = TugPotential(p.ConsumeIntegralInRange<int>(0, 2)); break;
+    case 23: s.potential_law = TugPotential(p.ConsumeIntegralInRange<int>(0, 1)); break;
     case 24: s.detumble_depth = value(p, 0, 1); s.detumble_layer = value(p, 0, 1); break;
     case 25: s.delta_a_target_m = value(p, 0, 100); s.detumble_ratio_target = value(p, 0, 1); break;
     case 26: s.output_step_s = value(p, 1, 3600); break;
@@ -84,14 +84,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     } else {
       std::vector<TugPhase> phases(p.ConsumeIntegralInRange<int>(0, 3));
       for (auto& ph : phases) {
-        ph.kind = PhaseKind(p.ConsumeIntegralInRange<int>(0, 2));
+        ph.kind = PhaseKind(p.ConsumeIntegralInRange<int>(0, 1));
         ph.L_r_m = value(p, 5, 60);
         ph.phi_S_V = value(p, -3e4, 3e4);
         ph.phi_T_V = value(p, -3e4, 3e4);
-        ph.potential_law = TugPotential(p.ConsumeIntegralInRange<int>(0, 2));
+        ph.potential_law = TugPotential(p.ConsumeIntegralInRange<int>(0, 1));
         ph.max_days = p.ConsumeFloatingPointInRange(1e-4, 0.02);
         ph.T_ratio = value(p, 0, 1);
         ph.requires_detumbled = p.ConsumeBool();
+        ph.arc_step_deg = p.ConsumeBool() ? value(p, -10, 120) : 0.0;
       }
       check(run_mission(s, phases));
     }

@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """``touchless mission FILE --out DIR``: a removal mission of phases (touchless.tractor.mission):
-a per-phase summary printed and written to DIR/mission_summary.json, the samples to
-DIR/mission.csv and a figure DIR/mission.png."""
+a per-phase summary printed and written to DIR/mission_summary.json, the tug engine's samples
+to DIR/mission.csv, a removal's detumble phase (the detumble engine's Result) to
+DIR/detumble.h5, and a figure DIR/mission.png."""
 
 from __future__ import annotations
 
@@ -44,13 +45,19 @@ def _cmd_mission(args: argparse.Namespace) -> int:
         f.write(",".join(cols) + "\n")
         for row in rows:
             f.write(",".join(f"{v:.10g}" for v in row) + "\n")
+    written = ["mission_summary.json", "mission.csv", "mission.png"]
+    if r.detumble is not None:
+        from ..sweep.table import atomic_write
+
+        atomic_write(out / "detumble.h5", r.detumble.save)
+        written.append("detumble.h5")
     _figure(r, out / "mission.png")
     print(f"{'phase':<12} {'kind':<9} {'exit':<12} {'start d':>8} {'end d':>8} {'da km':>9} {'dV_S m/s':>9} "
           f"{'prop kg':>8} {'T/T0':>9}")
     for p in r.phases:
         print(f"{p['name']:<12} {p['kind']:<9} {p['exit']:<12} {p['t_start_s'] / 86400:8.2f} {p['t_end_s'] / 86400:8.2f} "
               f"{p['delta_a_m'] / 1e3:9.2f} {p['dv_S_m_s']:9.3f} {p['propellant_kg']:8.3f} {p['T_ratio_end']:9.2e}")
-    print(f"{r!r}\nwrote {out}/mission_summary.json, mission.csv, mission.png")
+    print(f"{r!r}\nwrote {out}/{', '.join(written)}")
     if r.status in ("failed", "contact", "detumble-not-reached"):
         err(f"mission ended early: {r.status}: {r.message}")
         return EXIT_FAILED
@@ -66,11 +73,17 @@ def _figure(r: Any, path: Path) -> None:
 
     d = r.days
     fig, ax = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
-    ax[0].semilogy(d, np.maximum(r["T_rot_J"] / max(r["T_rot_J"][0], 1e-300), 1e-12))
+    T0 = r["T_rot_J"][0] if len(d) else 1.0
+    if r.detumble is not None:  # a removal: the detumble engine's samples first
+        det = r.detumble
+        T0 = det.T[0]
+        ax[0].semilogy(det.t / 86400.0, np.maximum(det.T / T0, 1e-12), color="C0")
+        ax[2].plot(det.t / 86400.0, np.linalg.norm(det.r_H, axis=1), color="C0")
+    ax[0].semilogy(d, np.maximum(r["T_rot_J"] / max(T0, 1e-300), 1e-12), color="C0")
     ax[0].set_ylabel("T_rot / T_rot0")
     ax[1].plot(d, (r["a_T_m"] - r["a_T_m"][0]) / 1e3)
     ax[1].set_ylabel("target Δa [km]")
-    ax[2].plot(d, r["separation_m"])
+    ax[2].plot(d, r["separation_m"], color="C0")
     ax[2].set_ylabel("separation [m]")
     ax[3].plot(d, r["thrust_N"] * 1e3)
     ax[3].set_ylabel("thrust [mN]")
