@@ -438,13 +438,13 @@ template <class V>
 void visit_members(FieldTag<TugPhase>, V&& v) {
   using S = TugPhase;
   v("name", &S::name, "phase name");
-  v("kind", &S::kind, "'detumble', 'transfer' or 'tug'");
+  v("kind", &S::kind, "'transfer' or 'tug' (a removal's 'detumble' phase is the detumble engine's)");
   v("L_r_m", &S::L_r_m, "[m] set-point distance");
   v("theta_r_deg", &S::theta_r_deg, "[deg] set-point in-plane angle");
   v("phi_r_deg", &S::phi_r_deg, "[deg] set-point out-of-plane angle");
-  v("phi_S_V", &S::phi_S_V, "[V] servicer potential (the switch law's magnitude)");
+  v("phi_S_V", &S::phi_S_V, "[V] servicer potential");
   v("phi_T_V", &S::phi_T_V, "[V] target potential (the detumble law's largest magnitude)");
-  v("potential_law", &S::potential_law, "'fixed', 'detumble' (target magnitude modulated) or 'switch' (servicer sign)");
+  v("potential_law", &S::potential_law, "'fixed' or 'detumble' (target magnitude modulated, sign kept)");
   v("detumble_depth", &S::detumble_depth, "the detumble law's depth in [0, 1]");
   v("max_days", &S::max_days, "[d] the longest the phase lasts");
   v("delta_a_m", &S::delta_a_m, "[m] exit when the target's a rose this much during the phase (0: none)");

@@ -217,6 +217,9 @@ def _phase(p: TugPhase | DetumblePhase | dict[str, Any], i: int) -> TugPhase | D
     if not isinstance(p, dict):
         raise TypeError(f"phases[{i}] = {p!r}: expected a TugPhase, a DetumblePhase or a dict of its fields")
     if p.get("kind") == "detumble":
+        if i > 0:
+            raise ValueError(f"phases[{i}].kind = 'detumble': only a removal's first phase detumbles "
+                             "(the detumble engine's run)")
         return DetumblePhase.from_dict(p, i)
     try:
         return TugPhase.from_dict(p)

@@ -356,50 +356,79 @@ def test_detumble_settings_are_checked(kw: dict, field: str) -> None:
 
 
 MISSION_BASE = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0,
-                    rho0_H_m=[0.0, -15.0, 0.0], omega0_B_deg_s=[0.9, 1.7, -0.6], output_step_s=3600.0, isp_s=3000.0)
+                    omega0_B_deg_s=[0.9, 1.7, -0.6], output_step_s=3600.0, isp_s=3000.0)
 
 
 def mission_phases(detumble_days: float = 30.0, tug_km: float = 20.0) -> list[dict]:
     return [
-        dict(name="detumble", kind="detumble", L_r_m=15.0, phi_S_V=20e3, phi_T_V=-20e3, potential_law="switch",
-             T_ratio=0.01, max_days=detumble_days),
-        dict(name="transfer", kind="transfer", L_r_m=20.0, phi_S_V=0.0, phi_T_V=0.0, max_days=0.5),
+        dict(name="detumble", kind="detumble", T_ratio=0.01, max_days=detumble_days,
+             scenario={"base": "fig8", "guidance": "hold", "hold_slew_h": 3.0, "output_dt_s": 600.0,
+                       "potential_law": "minor-axis-energy", "law_transverse_weight": 0.1}),
+        dict(name="transfer", kind="transfer", L_r_m=20.0, phi_S_V=0.0, phi_T_V=0.0, max_days=1.0, arc_step_deg=20.0),
         dict(name="tug", kind="tug", L_r_m=20.0, phi_S_V=25e3, phi_T_V=-25e3, delta_a_m=tug_km * 1e3, max_days=100.0,
              requires_detumbled=True),
     ]
 
 
-def test_mission_runs_its_phases_in_one_integration() -> None:
-    r = tractor.mission(MISSION_BASE, mission_phases())
+@pytest.fixture(scope="module")
+def removal() -> tractor.TugResult:
+    return tractor.mission(MISSION_BASE, mission_phases())
+
+
+def test_removal_detumbles_on_the_detumble_engine_then_tugs(removal: tractor.TugResult) -> None:
+    r = removal
     assert r.status == "completed"
     assert [p["exit"] for p in r.phases] == ["detumbled", "time", "delta-a"]
     det, tra, tug = r.phases
-    assert det["T_ratio_end"] == pytest.approx(0.01, rel=1e-6)
-    assert tra["t_end_s"] - tra["t_start_s"] == pytest.approx(0.5 * 86400)
+    # The exit is the first output sample at or below T/T0 = 1e-2 of the detumble engine's run.
+    T = r.detumble.T
+    assert det["T_ratio_end"] <= 0.01 < T[-2] / T[0]
+    assert det["t_end_s"] == r.detumble.t[-1] and r.detumble.stats["exit"] == "T-ratio"
+    assert tra["t_end_s"] - tra["t_start_s"] == pytest.approx(86400.0)
     assert tug["delta_a_m"] == pytest.approx(20e3, rel=1e-6)
     assert tug["separation_min_m"] > 19.9 and tug["separation_max_m"] < 20.1
     # The phases' spans tile the run; the per-phase Delta-V and propellant add up to the run's.
     assert det["t_start_s"] == 0 and det["t_end_s"] == tra["t_start_s"] and tra["t_end_s"] == tug["t_start_s"]
     assert sum(p["dv_S_m_s"] for p in r.phases) == pytest.approx(r.dv_S_m_s, rel=1e-9)
     assert sum(p["propellant_kg"] for p in r.phases) == pytest.approx(r.propellant_kg, rel=1e-9)
-    # The switch law flips the servicer's sign during the detumble; the tug keeps both fixed.
-    ph = r["phase"]
-    assert np.min(r["phi_S_V"][ph == 0]) < -1e4 < 1e4 < np.max(r["phi_S_V"][ph == 0])
-    assert np.all(r["phi_S_V"][ph == 2] == 25e3)
+    # The detumble engine's law flips the servicer's sign (its switches are counted); the tug
+    # keeps both fixed; the walk around the target never comes inside the keep-out.
+    assert det["switches"] == r.detumble.stats["switches"] > 10
+    assert np.min(r.detumble.phi_S) < 0 < np.max(r.detumble.phi_S)
+    assert np.all(r["phi_S_V"][r["phase"] == 2] == 25e3)
+    assert tra["separation_min_m"] > 12.5 and r.min_separation_m > 12.5
+    # The tug engine starts where the detumble left: the same separation and spin energy.
+    assert r["separation_m"][0] == pytest.approx(np.linalg.norm(r.detumble.r_H[-1]), rel=1e-12)
+    assert r["T_rot_J"][0] == pytest.approx(T[-1], rel=1e-12)
+
+
+def test_removal_of_a_random_tumble() -> None:
+    # State 6 of benchmarks/removal_tumbles.py (seed 20261224, 2 deg/s), the slowest of its first
+    # nine: the held guidance drains it in 8.7 d (the tug engine's own detumble phase, the
+    # smoothed switch law at a fixed point, now removed, completed 8 of 24 random tumbles, issue 29).
+    r = tractor.mission({**MISSION_BASE, "omega0_B_deg_s": [0.651311386966, 0.64756646109, 1.776640412599],
+                         "sigma0_BN": [0.160622241279, -0.596986943929, 0.452355674226]}, mission_phases(tug_km=5.0))
+    assert r.status == "completed", r.message
+    assert [p["exit"] for p in r.phases] == ["detumbled", "time", "delta-a"]
+    assert 5.0 < r.phases[0]["t_end_s"] / 86400 < 15.0
 
 
 def test_mission_stops_before_a_tug_that_needs_the_detumble() -> None:
     r = tractor.mission(MISSION_BASE, mission_phases(detumble_days=0.5))
     assert r.status == "detumble-not-reached"
     assert [p["exit"] for p in r.phases] == ["time", "time", "not-started"]
-    assert r.t_end_s == pytest.approx(86400.0)
+    assert r.t_end_s == pytest.approx(1.5 * 86400.0)
 
 
 @pytest.mark.parametrize(
     ("edit", "field"),
     [((2, "phi_T_V", 25e3), r"phases\[2\]\.phi_T_V"), ((2, "L_r_m", 11.0), r"phases\[2\]\.L_r_m"),
-     ((0, "T_ratio", 0.0), r"phases\[2\]\.requires_detumbled"), ((2, "potential_law", "switch"), r"phases\[2\]\.potential_law"),
-     ((1, "max_days", 0.0), r"phases\[1\]\.max_days"), ((0, "kind", "tugging"), r"phases\[0\]\.kind")],
+     ((0, "T_ratio", 0.0), r"phases\[0\]\.T_ratio"), ((2, "potential_law", "switch"), r"phases\[2\]\.potential_law"),
+     ((1, "max_days", 0.0), r"phases\[1\]\.max_days"), ((1, "kind", "tugging"), r"phases\[1\]\.kind"),
+     ((0, "L_r_m", 15.0), r"phases\[0\]\.L_r_m"), ((1, "kind", "detumble"), r"phases\[1\]\.kind"),
+     ((0, "scenario", {"guidance": "nope"}), r"phases\[0\]\.scenario"),
+     ((0, "scenario", {"servicer_radius_m": 3.0}), r"phases\[0\]\.scenario\.servicer_radius_m"),
+     ((1, "arc_step_deg", 200.0), r"phases\[1\]\.arc_step_deg")],
 )
 def test_mission_refuses_phases_that_cannot_run(edit: tuple, field: str) -> None:
     i, k, v = edit
@@ -409,7 +438,13 @@ def test_mission_refuses_phases_that_cannot_run(edit: tuple, field: str) -> None
         tractor.mission(MISSION_BASE, phases)
 
 
+def test_a_tug_cannot_require_a_detumble_that_is_not_there() -> None:
+    with pytest.raises(ValueError, match=r"^phases\[1\]\.requires_detumbled"):
+        tractor.mission(MISSION_BASE, mission_phases()[1:])
+
+
 def test_mission_cli_with_the_shipped_file(tmp_path: Path) -> None:
+    from touchless import load
     from touchless.cli import main
 
     text = (Path(tractor.__file__).parent / "data" / "missions" / "fig8-removal.toml").read_text()
@@ -419,6 +454,9 @@ def test_mission_cli_with_the_shipped_file(tmp_path: Path) -> None:
     s = json.loads((tmp_path / "out" / "mission_summary.json").read_text())
     assert [p["exit"] for p in s["phases"]] == ["detumbled", "time", "delta-a"]
     assert (tmp_path / "out" / "mission.png").exists()
+    det = load(tmp_path / "out" / "detumble.h5")  # the detumble phase, every array of the engine
+    assert det.scenario.guidance == "hold" and det.T[-1] <= 0.01 * det.T[0]
+    assert s["phases"][0]["t_end_s"] == pytest.approx(det.t[-1])
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace('kind = "transfer"', 'kind = "coast"'))
     assert main(["mission", str(bad), "--out", str(tmp_path / "o2")]) != 0
