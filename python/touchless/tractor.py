@@ -39,6 +39,7 @@ __all__ = [
     "load_settings",
     "mission",
     "reference_tug_scenario",
+    "removal",
     "run",
     "settings",
     "steady_thrust_N",
@@ -110,6 +111,26 @@ class TugResult:
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.series[name]
+
+    # What a sweep reads of a run (touchless.sweep runner=...): a removal that does not
+    # detumble or touches is a completed run with that status; only a numerical failure is not.
+    @property
+    def completed(self) -> bool:
+        return self.status != "failed"
+
+    @property
+    def error(self) -> str:
+        return self.message if self.status == "failed" else ""
+
+    def __len__(self) -> int:
+        return len(self.series["t_s"]) + (len(self.detumble) if self.detumble is not None else 0)
+
+    def save(self, path: str | Path) -> Path:
+        """A removal's detumble phase as an HDF5 Result (touchless.load); the tug engine's
+        samples are in ``series`` (``touchless mission`` writes them as CSV)."""
+        if self.detumble is None:
+            raise ValueError("save: only a removal's detumble phase is saved as a Result file")
+        return self.detumble.save(path)
 
     @property
     def days(self) -> np.ndarray:
@@ -250,14 +271,28 @@ def mission(base: TugSettings | dict[str, Any] | str | None = None,
     if isinstance(ps[0], DetumblePhase):
         if len(ps) < 2:
             raise ValueError("phases: a removal needs phases after its detumble (a transfer or a tug)")
-        d = _core.run_removal(ps[0].build(s), s, ps[1:])
-        from .result import Result
-
-        detumble = d.pop("detumble")
-        r = _result(s, d)
-        r.detumble = Result.from_core(detumble)
-        return r
+        return _removal(s, ps[0].build(s), ps[1:])
     return _result(s, _core.run_mission(s, ps))
+
+
+def _removal(s: TugSettings, detumble: Any, phases: list[TugPhase | DetumblePhase]) -> TugResult:
+    from .result import Result
+
+    d = _core.run_removal(detumble, s, phases)
+    core = d.pop("detumble")
+    r = _result(s, d)
+    r.detumble = Result.from_core(core)
+    return r
+
+
+def removal(mission_file: str | Path, detumble: Any) -> TugResult:
+    """The removal of ``mission_file`` (a file whose first phase is a detumble) with its detumble
+    phase's scenario replaced by ``detumble`` (a Scenario that already carries the mission's
+    tumble, craft, ``hours`` and ``stop_T_ratio``: what the removal study samples and sweeps)."""
+    s, phases = load_mission(mission_file)
+    if not isinstance(phases[0], DetumblePhase):
+        raise ValueError(f"{mission_file}: phases[0].kind: a removal's first phase is a detumble")
+    return _removal(s, detumble, phases[1:])
 
 
 def load_mission(path: str | Path) -> tuple[TugSettings, list[TugPhase | DetumblePhase]]:

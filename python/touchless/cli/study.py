@@ -10,7 +10,7 @@ from typing import Any
 from ._common import EXIT_USAGE, add_progress_flags, err, guarded, progress_of
 
 #: The studies' names (the functions are imported when a study runs).
-STUDY_NAMES = ("cone", "cm-error", "levels", "scaling", "fidelity", "charging", "tumbles", "tractor")
+STUDY_NAMES = ("cone", "cm-error", "levels", "scaling", "fidelity", "charging", "tumbles", "tractor", "removal")
 
 
 _FULL_SIZE = """\
@@ -40,6 +40,10 @@ studies (defaults take ~1 min each on 2 cores; full sizes in brackets):
   tractor   300 km reorbits by the electrostatic tractor: tug distance 12.5-30 m x potentials 10-30 kV x
             target mass 1,000-3,000 kg (ideal potentials), and the reference point with J2, Sun, Moon
             and SRP (docs/tractor.md)                  ~15 s
+  removal   the whole removal of n random tumbles (the tumbles study's states; --omega-deg-s, --seed,
+            --configuration) by a mission file (--mission, default fig8-removal): success with
+            Wilson intervals, days, Delta-V and propellant per phase (docs/tractor.md §3.3)
+                                                      default --n 20  ~1 min     [--n 200]
 Each writes DIR/<study>.parquet (rerun to resume), DIR/<study>*.png and DIR/<study>_summary.json.
 """
 
@@ -59,13 +63,27 @@ def _cmd_study(args: Any) -> int:
             return EXIT_USAGE
         kwargs["directions"] = args.directions
     if args.configuration is not None:
-        if args.study != "tumbles":
-            err("--configuration is an option of the tumbles study")
+        if args.study not in ("tumbles", "removal"):
+            err("--configuration is an option of the tumbles and removal studies")
             return EXIT_USAGE
         kwargs["configuration"] = args.configuration
+    if args.mission is not None:
+        if args.study != "removal":
+            err("--mission is an option of the removal study")
+            return EXIT_USAGE
+        from .mission import _resolve
+
+        try:
+            kwargs["mission"] = str(_resolve(args.mission))
+        except ValueError as e:
+            err(str(e))
+            return EXIT_USAGE
+    if args.guidances is not None and args.study != "tumbles":
+        err("--guidances is an option of the tumbles study")
+        return EXIT_USAGE
     if args.omega_deg_s is not None or args.guidances is not None or args.seed is not None:
-        if args.study != "tumbles":
-            err("--omega-deg-s, --guidances and --seed are options of the tumbles study")
+        if args.study not in ("tumbles", "removal"):
+            err("--omega-deg-s and --seed are options of the tumbles and removal studies")
             return EXIT_USAGE
         if args.omega_deg_s is not None:
             w = [float(x) for x in args.omega_deg_s.split(",")]
@@ -109,7 +127,7 @@ def register(sub: Any) -> None:
 
     p = sub.add_parser(
         "study",
-        help="studies beyond the paper (cone, cm-error, levels, scaling, fidelity, charging, tumbles, tractor) with tables and figures",
+        help="studies beyond the paper (cone, cm-error, levels, scaling, fidelity, charging, tumbles, tractor, removal) with tables and figures",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=_FULL_SIZE,
     )
@@ -122,9 +140,10 @@ def register(sub: Any) -> None:
     p.add_argument("--directions", choices=["rate", "momentum", "attitude"], help="cone: the direction grid")
     p.add_argument("--omega-deg-s", metavar="W[,W_MAX]", help="tumbles: |omega0| [deg/s], or a range lo,hi (default 2)")
     p.add_argument("--guidances", metavar="G,G", help="tumbles: paper, paper-hysteresis, vp, axis-law, replan, hold, ...")
-    p.add_argument("--seed", type=int, help="tumbles: seed of the tumble states (default 19)")
+    p.add_argument("--seed", type=int, help="tumbles, removal: seed of the tumble states (default 19)")
+    p.add_argument("--mission", metavar="FILE", help="removal: a mission file or a shipped one's name (default fig8-removal)")
     p.add_argument("--configuration", choices=["table3", "realistic", "field-accurate"],
-                   help="tumbles: truth, charging and sensing (default table3)")
+                   help="tumbles, removal: truth, charging and sensing (default table3)")
     p.add_argument("--truth", metavar="MODEL", help="charging: the truth model of the detumble runs (default Table 3), "
                    "e.g. tabulated:box-and-panel-gsmsm-400")
     p.add_argument("--servicer-spheres", type=int, metavar="N", help="charging: the servicer's truth spheres (1 or 32)")

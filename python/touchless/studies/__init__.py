@@ -19,6 +19,8 @@
 - :func:`tumbles` - the tumble Monte Carlo: N seeded random tumbles (rate direction and
   attitude uniform) with each guidance (the paper's, with hysteresis, the V_p law, the
   re-planned orbit), success fractions with Wilson intervals (docs/model.md §10).
+- :func:`removal` - the whole removal (detumble, walk, 300 km tug) of N seeded random tumbles
+  by a mission file, success with Wilson intervals, days and Delta-V per phase (docs/tractor.md §3.3).
 - :func:`tractor` - 300 km reorbits by the electrostatic tractor over tug distance, potentials
   and target mass, and at the reference point with every perturbation (docs/tractor.md §5).
 - :func:`fidelity` - MSM models against a boundary-element field truth, fitted models, and the
@@ -46,6 +48,7 @@ from .cm_error import cm_error
 from .cone import cone
 from .fidelity import fidelity
 from .levels import levels
+from .removal import removal
 from .scaling import scaling
 from .tractor import tractor
 from .tumbles import tumbles
@@ -64,6 +67,7 @@ __all__ = [
     "finish",
     "levels",
     "quat_BN_aligning",
+    "removal",
     "scaling",
     "table",
     "tractor",
@@ -79,6 +83,7 @@ STUDIES: dict[str, Callable[..., dict[str, Any]]] = {
     "charging": charging,
     "tumbles": tumbles,
     "tractor": tractor,
+    "removal": removal,
 }
 
 

@@ -36,17 +36,25 @@ class Cancelled(Exception):
     """A run stopped by the sweep's cancel event (Ctrl-C): not recorded, rerun on resume."""
 
 
+#: What a sweep runs for each spec: the scenario -> a result with ``completed``, ``error``,
+#: ``len()`` and ``save(path)`` (touchless.Result; a removal's TugResult). None: touchless.run.
+Runner = Callable[[Scenario], Any]
+
+
 def execute(
     scenario_dict: Mapping[str, Any],
     metrics: MetricsFn | None = default_metrics,
     history_path: str | None = None,
     cancel: threading.Event | None = None,
+    runner: Runner | None = None,
 ) -> dict[str, Any]:
     """One run of a sweep (what a dask task executes): builds the scenario from the plain
     dict, runs it without a progress bar and returns its outcome row (status, completed,
     error, metrics, wall_s, started_unix, worker, history). ValueError and SimulationError
     are caught and recorded; anything else propagates (dask retries it). ``cancel`` (a
-    threading.Event, thread pool only) stops the run early: :class:`Cancelled` is raised."""
+    threading.Event, thread pool only) stops the run early: :class:`Cancelled` is raised.
+    ``runner`` (picklable for dask, e.g. a functools.partial of a module-level function)
+    runs the scenario instead of touchless.run, e.g. as a removal's detumble phase."""
     from ..result import run
 
     started = time.time()
@@ -57,7 +65,10 @@ def execute(
         s = Scenario.from_dict(dict(scenario_dict))
         log_event(f"start {run_key(scenario_dict)}")
         keep_going = None if cancel is None else (lambda _t, _tf: not cancel.is_set())
-        result = run(s, progress=keep_going if keep_going is not None else False)
+        if runner is not None:
+            result = runner(s)
+        else:
+            result = run(s, progress=keep_going if keep_going is not None else False)
         if cancel is not None and cancel.is_set() and not result.completed:
             raise Cancelled(result.error)
         row["completed"] = bool(result.completed)
@@ -150,6 +161,7 @@ def _run_threads(
     hist_dir: Path | None,
     retries: int,
     record: Record,
+    runner: Runner | None = None,
 ) -> None:
     """Runs every spec on a pool of n_workers threads (the engine releases the GIL); calls
     record(spec, outcome) in this thread as runs finish. An unexpected exception is retried
@@ -163,7 +175,7 @@ def _run_threads(
             if cancel.is_set():
                 raise Cancelled("cancelled before the start")
             try:
-                return execute(s["scenario"], metrics, _history(hist_dir, s), cancel)
+                return execute(s["scenario"], metrics, _history(hist_dir, s), cancel, runner)
             except Cancelled:
                 raise
             except Exception as e:
@@ -195,6 +207,7 @@ def _run_dask(
     hist_dir: Path | None,
     retries: int,
     record: Record,
+    runner: Runner | None = None,
 ) -> None:
     """Runs every spec as a dask task (client: see :func:`sweep`); a task whose worker dies
     is rescheduled by dask, one that raises is retried ``retries`` times, then recorded as
@@ -211,6 +224,8 @@ def _run_dask(
                 s["scenario"],
                 metrics,
                 _history(hist_dir, s),
+                None,
+                runner,
                 key=f"touchless-run-{s['key']}-{uuid.uuid4().hex[:8]}",
                 pure=False,
                 retries=retries,
@@ -254,6 +269,7 @@ def sweep(
     checkpoint_s: float = 30.0,
     hours: float | None = None,
     processes: bool = False,
+    runner: Runner | None = None,
 ) -> pd.DataFrame:
     """Runs a parameter sweep / Monte Carlo and returns its table
     (pandas DataFrame, one row per run of this sweep in plan order; see the module doc
@@ -278,6 +294,9 @@ def sweep(
     out: the table (.parquet/.pq or .csv), rewritten atomically every ``checkpoint_every``
     completed runs (default: the number of workers, or 2 % of the runs if more) or after
     ``checkpoint_s`` seconds, and at the end or on Ctrl-C. resume: skip runs whose key is already in ``out``.
+    runner: what runs each scenario (default touchless.run; see :data:`Runner`); the key is the
+    scenario's, so a runner that adds settings of its own should name them in the scenario's
+    ``name`` (touchless.studies.removal does).
     progress: True a bar over runs on a terminal only, 'force' always, False never.
     """
     from ..scenarios import scenario as make_scenario
@@ -376,9 +395,9 @@ def sweep(
             if checkpoint_every is None:  # a batch: one run per worker, at most ~50 rewrites of the table
                 checkpoint_every = max(1, n_workers, len(todo) // 50)
             if use_dask:
-                _run_dask(todo, client, workers, metrics, hist_dir, retries, record)
+                _run_dask(todo, client, workers, metrics, hist_dir, retries, record, runner)
             else:
-                _run_threads(todo, n_workers, metrics, hist_dir, retries, record)
+                _run_threads(todo, n_workers, metrics, hist_dir, retries, record, runner)
         if todo or (out_path is not None and not out_path.exists()):
             checkpoint()
     except BaseException:
