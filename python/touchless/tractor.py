@@ -243,7 +243,7 @@ def _phase(p: TugPhase | DetumblePhase | dict[str, Any], i: int) -> TugPhase | D
                              "(the detumble engine's run)")
         return DetumblePhase.from_dict(p, i)
     try:
-        return TugPhase.from_dict(p)
+        return TugPhase.from_dict({"name": p.get("kind", "phase"), **p})  # unnamed: named by its kind
     except ValueError as e:
         raise ValueError(f"phases[{i}].{e}") from e
 

@@ -247,6 +247,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int guide_changes = p.remaining_bytes() > 0 ? p.ConsumeIntegral<unsigned char>() % 6 : 0;
   for (int c = 0; c < guide_changes && p.remaining_bytes() > 0; ++c)
     guides[p.ConsumeIntegral<unsigned char>() % guides.size()](s, p);
+  // A removal's exit (Scenario::stop_T_ratio), read after the tables above so that the
+  // committed corpus decodes as before: out of range, subnormal, or one that ends the run.
+  if (p.remaining_bytes() > 0 && p.ConsumeBool())
+    s.stop_T_ratio = p.ConsumeBool() ? value(p, -0.5, 1.5) : std::ldexp(1.0, -p.ConsumeIntegralInRange<int>(0, 1074));
   s.max_wall_s = kWallBudget_s;
   if (std::getenv("TOUCHLESS_FUZZ_DUMP")) dump(s);  // the decoded scenario, to reproduce a finding
 

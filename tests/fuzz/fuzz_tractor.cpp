@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// libFuzzer target: validate(TugSettings) and a short run_tug / run_mission (<= 0.05 d simulated,
+// libFuzzer target: validate(TugSettings) and a short run_tug / run_mission / run_removal (<= 0.05 d simulated,
 // wall budget 0.1 s) from byte-decoded settings: the defaults or the reference scenario, then a
 // sequence of (field, value) changes, then optionally a few phases. The outcome must be a result
 // with finite samples (a failed run included) or an InvalidInput: never a crash, a NaN sample, a
@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "fuzz_common.hpp"
+#include "touchless/mission.hpp"
+#include "touchless/scenario.hpp"
 #include "touchless/tractor.hpp"
 
 using namespace touchless;
@@ -94,7 +96,31 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         ph.requires_detumbled = p.ConsumeBool();
         ph.arc_step_deg = p.ConsumeBool() ? value(p, -10, 120) : 0.0;
       }
-      check(run_mission(s, phases));
+      if (p.remaining_bytes() > 0 && p.ConsumeBool()) {
+        // A removal (mission.hpp): fig8's detumble for a few seconds, then the phases; the
+        // craft made to match the tug's settings most of the time, so the run goes past the
+        // checks of validate_removal.
+        Scenario d = preset("fig8");
+        d.hours = p.ConsumeFloatingPointInRange(2e-4, 2e-3);
+        d.output_dt_s = 0.25;
+        d.stop_T_ratio = value(p, -0.1, 1.1);
+        if (p.ConsumeBool()) d.guidance = "hold", d.replan_h = 1e-4, d.hold_directions = 8;
+        if (p.ConsumeBool()) {
+          s.target_model = TugTarget::BoxAndPanel, s.target_mass_kg = 3000;
+          s.servicer_radius_m = d.servicer_radius_m, s.servicer_mass_kg = d.servicer_mass_kg, s.k_c = d.k_c;
+        }
+        const RemovalResult r = run_removal(d, s, phases);
+        if (r.mission.phases.empty() || r.mission.phases[0].kind != "detumble") violated("a removal's phase 0 is its detumble");
+        if (r.mission.phases[0].exit == "failed") {
+          if (r.mission.status != "failed" || r.mission.message.empty()) violated("a failed detumble fails the removal");
+        } else {
+          check(r.mission);
+          if (!(r.detumble.size() > 0) || r.mission.samples(0, 0) != r.detumble.t_s[r.detumble.size() - 1])
+            violated("the tug starts where the detumble ended");
+        }
+      } else {
+        check(run_mission(s, phases));
+      }
     }
   } catch (const InvalidInput&) {
     // refused, naming the field: fine

@@ -69,6 +69,7 @@ SPECIAL = {
     "guidance": "hold",
     "replan_when": "stall",
     "v0_H_m_s": [1e-3, 0.0, 0.0],
+    "stop_T_ratio": 0.01,
     "truth_table": _default_truth_table(),
 }
 

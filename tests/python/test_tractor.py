@@ -492,3 +492,31 @@ def test_charging_potentials_in_sunlight_and_eclipse() -> None:
         tractor.run(days=0.1, potentials="charging", plasma="stormy")
     with pytest.raises(ValueError, match="^potentials"):
         tractor.run(**{**BODY, "days": 0.1, "potentials": "charging"})
+
+
+def test_guide_removal_file_runs(tmp_path: Path) -> None:
+    """docs/guide.md's own-tumble removal file, as written, with the tug cut to 2 km."""
+    import re
+
+    guide = (Path(__file__).resolve().parents[2] / "docs" / "guide.md").read_text()
+    (block,) = [b for b in re.findall(r"```toml\n(.*?)```", guide, flags=re.S) if "[[phase]]" in b]
+    f = tmp_path / "my-removal.toml"
+    f.write_text(block.replace("delta_a_m = 300000.0", "delta_a_m = 2000.0"))
+    r = tractor.mission(str(f))
+    assert r.status == "completed", r.message
+    assert [p["kind"] for p in r.phases] == ["detumble", "transfer", "tug"]
+    assert [p["exit"] for p in r.phases] == ["detumbled", "time", "delta-a"]
+    assert np.allclose(np.degrees(r.detumble.scenario.omega0_BN_B_rad_s), [1.5, -1.0, 0.8], rtol=1e-14)
+
+
+def test_touchless_run_runs_a_mission_file(tmp_path: Path) -> None:
+    from touchless.cli import main
+
+    text = (Path(tractor.__file__).parent / "data" / "missions" / "fig8-removal.toml").read_text()
+    f = tmp_path / "m.toml"
+    f.write_text(text.replace("delta_a_m = 300000.0", "delta_a_m = 1000.0"))
+    assert main(["run", str(f), "--out", str(tmp_path / "out")]) == 0
+    s = json.loads((tmp_path / "out" / "mission_summary.json").read_text())
+    assert [p["exit"] for p in s["phases"]] == ["detumbled", "time", "delta-a"]
+    assert (tmp_path / "out" / "detumble.h5").exists()
+    assert main(["run", str(f), "--hours", "2", "--out", str(tmp_path / "o2")]) != 0  # a scenario option

@@ -193,7 +193,7 @@ def test_study_from_the_command_line(tmp_path):
     assert set(summary["results"]) == {"paper", "hold"}
     bad = subprocess.run([sys.executable, "-m", "touchless", "study", "cone", "--out", str(tmp_path), "--seed", "1"],
                          capture_output=True, text=True, timeout=120)
-    assert bad.returncode != 0 and "tumbles study" in bad.stderr
+    assert bad.returncode != 0 and "tumbles and removal studies" in bad.stderr
 
 
 def test_a_minor_axis_spin_drains_held_at_the_reach_maximum_and_not_on_the_papers_orbit():

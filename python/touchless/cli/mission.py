@@ -28,14 +28,33 @@ def _resolve(name: str) -> Path:
 
 
 def _cmd_mission(args: argparse.Namespace) -> int:
+    return run_mission_file(args.file, args.out)
+
+
+def is_mission_file(path: str) -> bool:
+    """True for a TOML file with [[phase]] tables (``touchless run`` hands it to the mission)."""
+    from ..models import read_toml
+
+    p = Path(path)
+    if p.suffix != ".toml" or not p.is_file():
+        return False
+    try:
+        return isinstance(read_toml(p, "file").get("phase"), list)
+    except ValueError:
+        return False
+
+
+def run_mission_file(file: str, out_dir: str) -> int:
+    """Runs the mission FILE (or a shipped one's name), writes and prints what ``touchless
+    mission`` does; the exit status."""
     from .. import tractor
 
     try:
-        r = tractor.mission(str(_resolve(args.file)))
+        r = tractor.mission(str(_resolve(file)))
     except (ValueError, TypeError) as e:
         err(str(e))
         return EXIT_USAGE
-    out = Path(args.out)
+    out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary = {"mission": r.summary(), "phases": r.phases}
     (out / "mission_summary.json").write_text(json.dumps(summary, indent=2) + "\n")

@@ -70,6 +70,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from ..plotting import save_run_figures
     from ..result import run
 
+    from .mission import is_mission_file, run_mission_file
+
+    if is_mission_file(args.target):  # [[phase]] tables: a mission (touchless mission FILE)
+        given = [f"--{k.replace('_', '-')}" for k in ("hours", "orbit", "control_spheres", "guidance", "offset_mass",
+                                                      "output_dt") if getattr(args, k) is not None]
+        if given or args.csv:
+            err(f"{args.target} is a mission file: {', '.join(given + (['--csv'] if args.csv else []))} "
+                "are options of a scenario run (a mission's phases set their own)")
+            return EXIT_USAGE
+        return run_mission_file(args.target, args.out)
     try:
         s = _load_target(args.target, args)
     except ValueError as e:
@@ -125,8 +135,10 @@ def register(sub: Any) -> None:
     """Adds ``touchless list | run | plot | paper``."""
     sub.add_parser("list", help="list the paper presets").set_defaults(func=_cmd_list)
 
-    r = sub.add_parser("run", help="run a preset or a TOML scenario file; writes OUT/<name>.h5 and figures")
-    r.add_argument("target", metavar="PRESET|FILE.toml")
+    r = sub.add_parser("run", help="run a preset, a TOML scenario file or a mission file (as touchless mission); "
+                                   "writes OUT/<name>.h5 and figures")
+    r.add_argument("target", metavar="PRESET|FILE.toml", help="a preset, a scenario file, or a mission file "
+                   "([[phase]] tables: the mission's outputs, as touchless mission)")
     r.add_argument("--hours", type=positive_float, help="duration [h] (default: the scenario's, 240 h for presets)")
     r.add_argument("--orbit", choices=["lead-follower", "optimized"], help="reference orbit")
     r.add_argument("--control-spheres", type=int, choices=[1, 2, 3], help="spheres of the control MSM model")
