@@ -78,6 +78,15 @@ void bind_nbody(py::module_& m) {
         return dcm_BN_from_mrp(sigma_BN);
       },
       py::arg("sigma_BN"), "[BN] of the modified Rodrigues parameters sigma_BN (Schaub & Junkins; Basilisk's attitude)");
+  m.def(
+      "quat_from_dcm",
+      [](const Eigen::Matrix3d& C) {
+        if (!C.allFinite()) throw InvalidInput("dcm", "non-finite", "a direction cosine matrix has finite entries");
+        if (!((C * C.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-6 && C.determinant() > 0))
+          throw InvalidInput("dcm", "not a rotation", "[BN] must be orthonormal with determinant +1 (to 1e-6)");
+        return quat_from_dcm(C);
+      },
+      py::arg("dcm"), "Euler parameters (scalar first, b0 >= 0) of a rotation matrix [BN] (Sheppard's method)");
 }
 
 }  // namespace touchless::python

@@ -668,12 +668,16 @@ TugResult run_mission_impl(const TugSettings& base, const std::vector<TugPhase>&
     const Vector3d r_T = y.segment<3>(Idx::rT), v_T = y.segment<3>(Idx::vT);
     double ecc, inc;
     ecc_incl(s.mu_m3_s2, r_T, v_T, ecc, inc);
+    const HillFrame HT = hill_frame(r_T, v_T);  // the target's
+    const Quat q_BN = y.segment<4>(Idx::quat) / y.segment<4>(Idx::quat).norm();
+    const Quat q_BH = quat_from_dcm(dcm_BN(q_BN) * HT.HN.transpose());
+    const Vector3d w_B = y.segment<3>(Idx::omega);
     row << t, semimajor_axis(s.mu_m3_s2, r_T, v_T), ecc, inc / kDegR, semimajor_axis(s.mu_m3_s2, e.r_S, e.v_S),
         y.segment<3>(Idx::rho).norm(), e.law.X.x(), e.law.X.y() / kDegR, e.law.X.z() / kDegR, e.thrust.norm(),
         e.thrust.dot(e.v_S.normalized()), e.F_es_S.norm(), -e.F_es_S.dot(v_T.normalized()), y[Idx::mS], y[Idx::dvS],
         y[Idx::dvT], model.energy_T(y), y[Idx::work], e.q_S, e.q_T, e.phi_T, model.T_rot(y),
         y.segment<3>(Idx::omega).norm() / kDegR, e.phi_S, phase_index, double(model.lit),
-        model.charged ? model.cs.beam_power_W[model.lit] : 0.0;
+        model.charged ? model.cs.beam_power_W[model.lit] : 0.0, q_BH, w_B / kDegR, HT.HN * (-y.segment<3>(Idx::rho));
     rows.push_back(row);
   };
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Attitude kinematics and dynamics (docs/model.md §3).
 #include <catch2/catch.hpp>
+#include <vector>
 #include <Eigen/Geometry>
 #include <random>
 
@@ -46,4 +47,18 @@ TEST_CASE("Euler's equations: torque-free motion conserves T and |H|; dT/dt = w.
   CHECK(kinetic_energy(I, w) == Approx(0.5 * w.dot(I * w)));
   const Quat b = normalized(Quat(1, 2, 3, 4));
   CHECK((momentum_N(I, b, w) - dcm_BN(b).transpose() * I * w).norm() < 1e-12);
+}
+
+TEST_CASE("quat_from_dcm inverts dcm_BN in every branch of Sheppard's method", "[attitude]") {
+  // Rotations near each branch: about no axis (b0 largest) and by ~180 deg about each axis.
+  std::vector<Quat> qs = {normalized(Quat(1, 0.1, -0.2, 0.05)), normalized(Quat(0.05, 1, 0.1, -0.2)),
+                          normalized(Quat(0.02, -0.1, 1, 0.3)), normalized(Quat(0.01, 0.2, -0.3, 1)),
+                          normalized(Quat(-0.7, 0.1, 0.5, -0.5))};
+  for (const Quat& b : qs) {
+    const Quat c = quat_from_dcm(dcm_BN(b));
+    CHECK(c[0] >= 0);
+    const Quat expect = b[0] < 0 ? Quat(-b) : b;  // the same rotation, scalar part >= 0
+    CHECK((c - expect).norm() < 1e-14);
+    CHECK((dcm_BN(c) - dcm_BN(b)).norm() < 1e-14);
+  }
 }

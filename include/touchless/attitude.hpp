@@ -32,6 +32,25 @@ inline Eigen::Matrix3d dcm_BN(const Quat& b) {
   return C;
 }
 
+//! Euler parameters (scalar first, b0 >= 0) of a direction cosine matrix [BN] (Sheppard's
+//! method: the largest of the four squares first, so no division by a small number).
+inline Quat quat_from_dcm(const Eigen::Matrix3d& C) {
+  const double tr = C.trace();
+  const Eigen::Vector4d b2((1 + tr) / 4, (1 + 2 * C(0, 0) - tr) / 4, (1 + 2 * C(1, 1) - tr) / 4,
+                           (1 + 2 * C(2, 2) - tr) / 4);
+  Eigen::Index i;
+  b2.maxCoeff(&i);
+  const double bi = std::sqrt(b2[i]), k = 1 / (4 * bi);
+  const double s12 = C(1, 2) - C(2, 1), s20 = C(2, 0) - C(0, 2), s01 = C(0, 1) - C(1, 0);
+  const double p01 = C(0, 1) + C(1, 0), p20 = C(2, 0) + C(0, 2), p12 = C(1, 2) + C(2, 1);
+  Quat b;
+  if (i == 0) b << bi, s12 * k, s20 * k, s01 * k;
+  if (i == 1) b << s12 * k, bi, p01 * k, p20 * k;
+  if (i == 2) b << s20 * k, p01 * k, bi, p12 * k;
+  if (i == 3) b << s01 * k, p20 * k, p12 * k, bi;
+  return b[0] < 0 ? Quat(-b) : b;
+}
+
 //! Throws InvalidInput unless the modified Rodrigues parameters sigma are finite and small
 //! enough that (1 + |sigma|^2)^2 stays in double range.
 inline void validate_mrp(const Eigen::Vector3d& sigma, const std::string& field = "sigma_BN") {

@@ -532,6 +532,12 @@ inline const std::vector<std::string>& tug_columns() {
       "phase",        // index of the mission phase
       "sunlit",       // 1 in sunlight, 0 in the Earth's shadow (the target's position)
       "beam_power_W", // [W] electron-gun power (charging potentials; 0 when ideal)
+      // The target's attitude relative to its own osculating Hill frame H_T (x radial, z orbit
+      // normal), scalar first, its rate, and the servicer from the target CM in H_T: what the
+      // viewer draws (touchless.viewer, a removal's tug phases beside its detumble).
+      "q_BH_0", "q_BH_1", "q_BH_2", "q_BH_3",
+      "omega_x_deg_s", "omega_y_deg_s", "omega_z_deg_s",  // [deg/s] omega_BN in B
+      "r_H_x_m", "r_H_y_m", "r_H_z_m",  // [m] servicer - target CM, target's Hill frame
   };
   return c;
 }

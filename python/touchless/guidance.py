@@ -65,29 +65,8 @@ def dcm_BN(q: Any) -> np.ndarray:
 
 
 def _quat_from_dcm(C: np.ndarray) -> np.ndarray:
-    """Euler parameters (scalar first, b0 >= 0) of a DCM (Sheppard's method)."""
-    tr = np.trace(C)
-    b2 = np.array([(1 + tr) / 4, (1 + 2 * C[0, 0] - tr) / 4, (1 + 2 * C[1, 1] - tr) / 4, (1 + 2 * C[2, 2] - tr) / 4])
-    i = int(np.argmax(b2))
-    b = np.zeros(4)
-    b[i] = math.sqrt(b2[i])
-    if i == 0:
-        b[1] = (C[1, 2] - C[2, 1]) / (4 * b[0])
-        b[2] = (C[2, 0] - C[0, 2]) / (4 * b[0])
-        b[3] = (C[0, 1] - C[1, 0]) / (4 * b[0])
-    elif i == 1:
-        b[0] = (C[1, 2] - C[2, 1]) / (4 * b[1])
-        b[2] = (C[0, 1] + C[1, 0]) / (4 * b[1])
-        b[3] = (C[2, 0] + C[0, 2]) / (4 * b[1])
-    elif i == 2:
-        b[0] = (C[2, 0] - C[0, 2]) / (4 * b[2])
-        b[1] = (C[0, 1] + C[1, 0]) / (4 * b[2])
-        b[3] = (C[1, 2] + C[2, 1]) / (4 * b[2])
-    else:
-        b[0] = (C[0, 1] - C[1, 0]) / (4 * b[3])
-        b[1] = (C[2, 0] + C[0, 2]) / (4 * b[3])
-        b[2] = (C[1, 2] + C[2, 1]) / (4 * b[3])
-    return b if b[0] >= 0 else -b
+    """Euler parameters (scalar first, b0 >= 0) of a DCM: the engine's (attitude.hpp)."""
+    return np.asarray(_core.quat_from_dcm(np.asarray(C, dtype=float)))
 
 
 def _dcm_NH(nt: float) -> np.ndarray:

@@ -90,20 +90,60 @@ _ARRAYS = {
 }
 
 
-def _page_data(r: Result, max_frames: int, source: str) -> dict[str, Any]:
+def _removal_arrays(r: Any) -> dict[str, np.ndarray]:
+    """A removal's samples as the page's arrays: the detumble engine's, then the tug engine's
+    after the hand-over, written in the page's frames: the tug columns give the target's
+    attitude relative to its own Hill frame (q_BH) and the servicer in it (r_H); the page turns
+    [BN] into [BH] with [NH] = R3(n t) (H = N at t = 0), so the tug's [BN] is [BH] R3(n t)^T."""
+    from . import _core
+    from .guidance import dcm_BN
+
+    det = r.detumble
+    n = float(det.scenario.mean_motion_rad_s)
+    s = r.series
+    t_tug = np.asarray(s["t_s"], dtype=float)[1:]  # the first tug sample is the detumble's last
+    quat = []
+    for k, tt in enumerate(t_tug, start=1):
+        C_BH = dcm_BN([s[f"q_BH_{i}"][k] for i in range(4)])
+        c, sn = math.cos(n * tt), math.sin(n * tt)
+        C_NH = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
+        quat.append(_core.quat_from_dcm(C_BH @ C_NH.T))
+    tug = {
+        "t": t_tug,
+        "quat_BN": np.asarray(quat, dtype=float).reshape(-1, 4),
+        "omega_BN_B": np.radians(np.stack([s[f"omega_{c}_deg_s"][1:] for c in "xyz"], axis=1)),
+        "r_H": np.stack([s[f"r_H_{c}_m"][1:] for c in "xyz"], axis=1),
+        "phi_S": np.asarray(s["phi_S_V"], dtype=float)[1:],
+        "T": np.asarray(s["T_rot_J"], dtype=float)[1:],
+    }
+    out = {k: np.concatenate([np.asarray(_attr(det, *_ARRAYS[k]), dtype=np.float64), v]) for k, v in tug.items()}
+    # A phase boundary is two tug samples at one time (the end of one phase, the start of the
+    # next): the page keeps the later of each such pair.
+    keep = np.append(np.diff(out["t"]) > 0, True)
+    return {k: v[keep] for k, v in out.items()}
+
+
+def _page_data(r: Any, max_frames: int, source: str) -> dict[str, Any]:
     from . import _core
 
-    n = len(r)
+    removal = not isinstance(r, Result)
+    raw = _removal_arrays(r) if removal else {k: _attr(r, *names) for k, names in _ARRAYS.items()}
+    n = len(raw["t"])
     if n == 0:
         raise ValueError(f"{source}: the result has no samples; nothing to show")
     arrays: dict[str, np.ndarray] = {}
     for key, names in _ARRAYS.items():
-        a = np.asarray(_attr(r, *names), dtype=np.float64)
+        a = np.asarray(raw[key], dtype=np.float64)
         if a.shape[0] != n:
             raise ValueError(f"{source}: {names[0]} has {a.shape[0]} rows, t has {n}")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"{source}: {names[0]} holds non-finite values")
         arrays[key] = a
+    if removal:
+        name = f"{r.settings.name}: " + " → ".join(p["name"] for p in r.phases)
+        completed, error, r = r.status == "completed", (r.message if r.status != "completed" else ""), r.detumble
+    else:
+        name, completed, error = r.name, bool(r.completed), r.error
     d = r.scenario.to_dict()
     mp = _core.box_and_panel(d["offset_mass"])
     cm = [float(x) for x in np.asarray(_attr(mp, "cm", "cm_B_m"), dtype=np.float64)]
@@ -126,10 +166,10 @@ def _page_data(r: Result, max_frames: int, source: str) -> dict[str, Any]:
         spheres = {"radius_m": [], "position_B_m": []}
     stride = int(idx[1] - idx[0]) if len(idx) > 1 else 1
     return {
-        "name": r.name,
+        "name": name,
         "source": source,
-        "completed": bool(r.completed),
-        "error": r.error,
+        "completed": completed,
+        "error": error,
         "samples": n,
         "frames": len(idx),
         "stride": stride,
@@ -153,15 +193,23 @@ def _page_data(r: Result, max_frames: int, source: str) -> dict[str, Any]:
     }
 
 
-def viewer_html(result: Result, max_frames: int = DEFAULT_MAX_FRAMES, source: str = "") -> str:
-    """The viewer page of ``result`` as a string (see :func:`write_viewer`)."""
-    if not isinstance(result, Result):
-        raise TypeError(f"result: expected a touchless.Result, got {type(result).__name__}")
+def viewer_html(result: Any, max_frames: int = DEFAULT_MAX_FRAMES, source: str = "") -> str:
+    """The viewer page of ``result`` as a string (see :func:`write_viewer`): a
+    :class:`touchless.Result`, or a removal's TugResult (touchless.tractor.mission with a
+    detumble phase: the detumble and the tug phases on one time line)."""
+    from .tractor import TugResult
+
+    if isinstance(result, TugResult):
+        if result.detumble is None:
+            raise TypeError("result: a TugResult without a detumble phase (the viewer draws a removal, not a bare tug)")
+        source = source or result.settings.name
+    elif not isinstance(result, Result):
+        raise TypeError(f"result: expected a touchless.Result or a removal's TugResult, got {type(result).__name__}")
     if isinstance(max_frames, bool) or not isinstance(max_frames, int | np.integer):
         raise TypeError(f"max_frames: expected an integer, got {type(max_frames).__name__} {max_frames!r}")
     if max_frames < 2:
         raise ValueError(f"max_frames = {max_frames}: must be >= 2")
-    data = _page_data(result, int(max_frames), source or result.name)
+    data = _page_data(result, int(max_frames), source or getattr(result, "name", ""))
     # JSON inside <script>: "</" must not close the element.
     payload = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
     title = html.escape(f"touchless view: {data['name']}")
@@ -182,9 +230,11 @@ def write_viewer(
     output samples are thinned to every k-th sample. The page is written atomically
     (temporary file, then rename).
     """
-    if isinstance(result_or_path, Result):
+    from .tractor import TugResult
+
+    if isinstance(result_or_path, Result | TugResult):
         r = result_or_path
-        source = r.name
+        source = r.name if isinstance(r, Result) else r.settings.name
         if out_html is None:
             raise ValueError("out_html: required when a Result (not a file) is given")
     elif isinstance(result_or_path, str | os.PathLike):

@@ -7,6 +7,7 @@ the page draws agrees with the engine's H_N turned into the Hill frame."""
 from __future__ import annotations
 
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -219,3 +220,53 @@ def test_the_error_probe_catches_errors(fig8_file, tmp_path):
     errors = re.search(r'<pre id="tl-errors"[^>]*>(.*?)</pre>', dom, re.S)
     assert errors and "notDefinedEarly" in errors.group(1) and "notDefinedLater" in errors.group(1)
     assert int(body_attr(dom, "data-errors")) >= 2
+
+
+@pytest.fixture(scope="module")
+def removal_result():
+    from touchless import tractor
+
+    text = (Path(tractor.__file__).parent / "data" / "missions" / "fig8-removal.toml").read_text()
+    return _short_removal(text)
+
+
+def _short_removal(text: str):
+    import tempfile
+
+    from touchless import tractor
+
+    with tempfile.TemporaryDirectory() as d:
+        f = Path(d) / "m.toml"
+        f.write_text(text.replace("delta_a_m = 300000.0", "delta_a_m = 3000.0"))
+        return tractor.mission(str(f))
+
+
+def test_a_removal_is_one_time_line_in_the_hill_frame(removal_result):
+    r = removal_result
+    det = r.detumble
+    n = det.scenario.mean_motion_rad_s
+    # The tug's first sample is the hand-over: the target's attitude relative to its Hill frame
+    # and the servicer in that frame are the detumble's last, by an independent route (the
+    # detumble's [BN] [NH](n t) against the tug engine's q_BH from its own osculating frame).
+    t = det.t[-1]
+    c, s = math.cos(n * t), math.sin(n * t)
+    C_NH = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    from touchless.guidance import dcm_BN
+
+    C_BH_det = dcm_BN(det.quat_BN[-1]) @ C_NH
+    C_BH_tug = dcm_BN([r.series[f"q_BH_{i}"][0] for i in range(4)])
+    assert np.abs(C_BH_det - C_BH_tug).max() < 1e-9
+    r_H_tug = [r.series[f"r_H_{a}_m"][0] for a in "xyz"]
+    assert np.allclose(r_H_tug, det.r_H[-1], rtol=0, atol=1e-6)
+    d = page_data(viewer.viewer_html(r))
+    assert d["samples"] == len(np.unique(np.concatenate([det.t, r.series["t_s"]])))
+    assert d["t_s"][-1] == pytest.approx(r.t_end_s, abs=1e-3)
+    assert "detumble → transfer → tug" in d["name"]
+    assert np.all(np.diff(d["t_s"]) > 0)
+
+
+def test_a_removal_page_runs_in_headless_chromium(removal_result, tmp_path):
+    page = viewer.write_viewer(removal_result, tmp_path / "removal.html")
+    dom = dump_dom(page, tmp_path / "profile")
+    assert body_attr(dom, "data-errors") == "0", re.search(r'<pre id="tl-errors"[^>]*>(.*?)</pre>', dom, re.S)
+    assert int(body_attr(dom, "data-drawn")) > 5000

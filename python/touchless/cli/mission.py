@@ -2,7 +2,8 @@
 """``touchless mission FILE --out DIR``: a removal mission of phases (touchless.tractor.mission):
 a per-phase summary printed and written to DIR/mission_summary.json, the tug engine's samples
 to DIR/mission.csv, a removal's detumble phase (the detumble engine's Result) to
-DIR/detumble.h5, and a figure DIR/mission.png."""
+DIR/detumble.h5 and the whole removal to the viewer page DIR/mission.html, and a figure
+DIR/mission.png."""
 
 from __future__ import annotations
 
@@ -69,7 +70,10 @@ def run_mission_file(file: str, out_dir: str) -> int:
         from ..sweep.table import atomic_write
 
         atomic_write(out / "detumble.h5", r.detumble.save)
-        written.append("detumble.h5")
+        from ..viewer import write_viewer
+
+        write_viewer(r, out / "mission.html")  # every phase on one time line
+        written += ["detumble.h5", "mission.html"]
     _figure(r, out / "mission.png")
     print(f"{'phase':<12} {'kind':<9} {'exit':<12} {'start d':>8} {'end d':>8} {'da km':>9} {'dV_S m/s':>9} "
           f"{'prop kg':>8} {'T/T0':>9}")

@@ -105,8 +105,13 @@ def removal(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     table_path = out / "removal.parquet"
-    # The sweep's key is the detumble scenario's: its name carries the mission and the configuration.
-    tag = hashlib.sha256((path.read_text() + configuration).encode()).hexdigest()[:10]
+    # The runs read a copy of the mission (the file may change while they run), and the sweep's
+    # key is the detumble scenario's: its name carries the mission's text and the configuration.
+    text = path.read_text()
+    tag = hashlib.sha256((text + configuration).encode()).hexdigest()[:10]
+    path = out / f"removal_mission_{tag}.toml"
+    if not path.exists() or path.read_text() != text:
+        atomic_write(path, lambda tmp: tmp.write_text(text))
     base = scenario(phases[0].build(settings), **CONFIGURATIONS[configuration], name=f"removal-{tag}")
     run_settings = RunSettings(hours=None, workers=workers, client=client, processes=processes, progress=progress)
     df = run_settings.sweep(base, out=table_path, samples=tumble_samples(omega_deg_s), n=n, seed=seed,
@@ -125,7 +130,8 @@ def removal(
 
     done = ok[ok["success"].astype(bool)] if len(ok) else ok
     summary: dict[str, Any] = {
-        "mission": str(path),
+        "mission": str(mission if mission is not None else MISSION),
+        "mission_copy": str(path),
         "configuration": configuration,
         "n": n,
         "seed": seed,
