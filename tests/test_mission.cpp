@@ -182,3 +182,19 @@ TEST_CASE("a removal's inputs are checked before anything runs, naming the field
   // Without a detumble phase a tug cannot require one.
   CHECK_THROWS_WITH(run_mission(removal_settings(), transfer_and_tug(1)), Catch::Contains("phases[1].requires_detumbled"));
 }
+
+TEST_CASE("a detumble that fails keeps its samples and ends the removal with its cause", "[mission]") {
+  Scenario d = detumble_scenario(0.01, 48);
+  d.max_steps = 200;  // the step budget runs out within the first hours
+  const RemovalResult r = run_removal(d, removal_settings(), transfer_and_tug(1));
+  REQUIRE(r.mission.phases.size() == 3);
+  CHECK(r.mission.phases[0].exit == "failed");
+  CHECK(r.mission.status == "failed");
+  CHECK_THAT(r.mission.message, Catch::Contains("step budget"));
+  CHECK(r.mission.phases[1].exit == "not-started");
+  CHECK(r.mission.phases[2].exit == "not-started");
+  CHECK(r.detumble.size() > 1);  // the partial history up to the failure
+  CHECK_FALSE(r.detumble.completed);
+  CHECK(r.mission.phases[0].t_end_s == r.detumble.t_s[r.detumble.size() - 1]);
+  CHECK(r.mission.samples.rows() == 0);
+}

@@ -520,3 +520,19 @@ def test_touchless_run_runs_a_mission_file(tmp_path: Path) -> None:
     assert [p["exit"] for p in s["phases"]] == ["detumbled", "time", "delta-a"]
     assert (tmp_path / "out" / "detumble.h5").exists()
     assert main(["run", str(f), "--hours", "2", "--out", str(tmp_path / "o2")]) != 0  # a scenario option
+
+
+def test_a_failed_detumble_keeps_what_it_computed(tmp_path: Path) -> None:
+    from touchless.cli import main
+
+    phases = mission_phases()
+    phases[0]["scenario"] = {**phases[0]["scenario"], "max_steps": 200}
+    r = tractor.mission(MISSION_BASE, phases)
+    assert r.status == "failed" and "step budget" in r.message
+    assert [p["exit"] for p in r.phases] == ["failed", "not-started", "not-started"]
+    assert len(r.detumble) > 1 and not r.detumble.completed and len(r.series["t_s"]) == 0
+    text = (Path(tractor.__file__).parent / "data" / "missions" / "fig8-removal.toml").read_text()
+    f = tmp_path / "failing.toml"
+    f.write_text(text.replace('output_dt_s = 600.0', 'output_dt_s = 600.0\nmax_steps = 200'))
+    assert main(["mission", str(f), "--out", str(tmp_path / "out")]) != 0  # the status says it failed
+    assert (tmp_path / "out" / "detumble.h5").exists() and (tmp_path / "out" / "mission.html").exists()

@@ -104,7 +104,7 @@ def _figure(r: Any, path: Path) -> None:
         ax[2].plot(det.t / 86400.0, np.linalg.norm(det.r_H, axis=1), color="C0")
     ax[0].semilogy(d, np.maximum(r["T_rot_J"] / max(T0, 1e-300), 1e-12), color="C0")
     ax[0].set_ylabel("T_rot / T_rot0")
-    ax[1].plot(d, (r["a_T_m"] - r["a_T_m"][0]) / 1e3)
+    ax[1].plot(d, (r["a_T_m"] - (r["a_T_m"][0] if len(d) else 0.0)) / 1e3)
     ax[1].set_ylabel("target Δa [km]")
     ax[2].plot(d, r["separation_m"], color="C0")
     ax[2].set_ylabel("separation [m]")
