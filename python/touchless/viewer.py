@@ -115,8 +115,11 @@ def _removal_arrays(r: Any) -> dict[str, np.ndarray]:
         "r_H": np.stack([s[f"r_H_{c}_m"][1:] for c in "xyz"], axis=1),
         "phi_S": np.asarray(s["phi_S_V"], dtype=float)[1:],
         "T": np.asarray(s["T_rot_J"], dtype=float)[1:],
+        "phi_T": np.asarray(s["phi_T_V"], dtype=float)[1:],
     }
-    out = {k: np.concatenate([np.asarray(_attr(det, *_ARRAYS[k]), dtype=np.float64), v]) for k, v in tug.items()}
+    det_arrays = {k: np.asarray(_attr(det, *_ARRAYS[k]), dtype=np.float64) for k in _ARRAYS}
+    det_arrays["phi_T"] = np.asarray(det.phi_T_achieved, dtype=np.float64)
+    out = {k: np.concatenate([det_arrays[k], v]) for k, v in tug.items()}
     # A phase boundary is two tug samples at one time (the end of one phase, the start of the
     # next): the page keeps the later of each such pair.
     keep = np.append(np.diff(out["t"]) > 0, True)
@@ -139,6 +142,7 @@ def _page_data(r: Any, max_frames: int, source: str) -> dict[str, Any]:
         if not np.all(np.isfinite(a)):
             raise ValueError(f"{source}: {names[0]} holds non-finite values")
         arrays[key] = a
+    phi_T_frames = np.asarray(raw["phi_T"], dtype=np.float64) if removal else None
     if removal:
         name = f"{r.settings.name}: " + " → ".join(p["name"] for p in r.phases)
         completed, error, r = r.status == "completed", (r.message if r.status != "completed" else ""), r.detumble
@@ -165,7 +169,9 @@ def _page_data(r: Any, max_frames: int, source: str) -> dict[str, Any]:
     except (ValueError, TypeError):  # a model the viewer cannot ask for: draw none
         spheres = {"radius_m": [], "position_B_m": []}
     stride = int(idx[1] - idx[0]) if len(idx) > 1 else 1
+    extra = {} if phi_T_frames is None else {"phi_T_frames": _significant(phi_T_frames[idx], 4)}
     return {
+        **extra,
         "name": name,
         "source": source,
         "completed": completed,
@@ -173,7 +179,7 @@ def _page_data(r: Any, max_frames: int, source: str) -> dict[str, Any]:
         "samples": n,
         "frames": len(idx),
         "stride": stride,
-        "output_dt_s": float(d.get("output_dt_s", 0.0)),
+        "output_dt_s": 0.0 if removal else float(d.get("output_dt_s", 0.0)),  # 0: phases differ
         "max_turn_deg": round(max_turn_deg, 1),
         "n_rad_s": 0.0 if deep_space else float(d["mean_motion_rad_s"]),
         "frame_name": "N (deep space: fixed inertial offset)" if deep_space else "Hill frame H",

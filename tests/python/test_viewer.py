@@ -262,6 +262,8 @@ def test_a_removal_is_one_time_line_in_the_hill_frame(removal_result):
     assert d["samples"] == len(np.unique(np.concatenate([det.t, r.series["t_s"]])))
     assert d["t_s"][-1] == pytest.approx(r.t_end_s, abs=1e-3)
     assert "detumble → transfer → tug" in d["name"]
+    # The target's potential per frame: the detumble's, then the tug's.
+    assert d["phi_T_frames"][0] == det.scenario.phi_T_V and d["phi_T_frames"][-1] == r.series["phi_T_V"][-1]
     assert np.all(np.diff(d["t_s"]) > 0)
 
 
