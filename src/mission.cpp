@@ -119,7 +119,7 @@ RemovalResult run_removal(const Scenario& detumble, const tractor::TugSettings& 
     for (const auto& p : phases) {
       tractor::PhaseSummary q;
       q.name = p.name;
-      q.kind = p.kind == tractor::PhaseKind::Tug ? "tug" : "transfer";
+      q.kind = tractor::phase_kind_name(p.kind);
       q.exit = "not-started";
       q.t_start_s = q.t_end_s = sum.t_end_s;
       m.phases.push_back(q);

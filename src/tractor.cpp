@@ -725,7 +725,7 @@ TugResult run_mission_impl(const TugSettings& base, const std::vector<TugPhase>&
     const TugPhase& ph = phases[ip];
     PhaseSummary sum;
     sum.name = ph.name;
-    sum.kind = ph.kind == PhaseKind::Transfer ? "transfer" : "tug";
+    sum.kind = phase_kind_name(ph.kind);
     sum.t_start_s = t;
     if (ph.requires_detumbled && !detumbled) {
       sum.exit = "not-started";

@@ -301,6 +301,8 @@ enum class TugCharging { Ideal, Charging };
 //! What a phase of this engine is for (docs/tractor.md §3.2); a removal's detumble phase runs
 //! on the detumble engine (mission.hpp).
 enum class PhaseKind { Transfer, Tug };
+//! The name of a kind in phase summaries and files.
+inline const char* phase_kind_name(PhaseKind k) { return k == PhaseKind::Transfer ? "transfer" : "tug"; }
 
 //! Every parameter of a tug run (docs/tractor.md §3), with Basilisk's reorbit scenario's values
 //! as defaults except mu and k_c (the engine's; reference_scenario() sets Basilisk's).

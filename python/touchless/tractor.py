@@ -222,8 +222,7 @@ class DetumblePhase:
                  "servicer_radius_m": s.servicer_radius_m, "servicer_mass_kg": s.servicer_mass_kg, "k_c": s.k_c,
                  "hours": 24.0 * self.max_days, "stop_T_ratio": self.T_ratio}
         for k, v in owned.items():
-            if k in sc and k != "name" and not np.allclose(np.asarray(sc[k], dtype=float), np.asarray(v), rtol=0,
-                                                            atol=0):
+            if k in sc and k != "name" and not np.array_equal(np.asarray(sc[k], dtype=float), np.asarray(v)):
                 raise ValueError(f"phases[0].scenario.{k} = {sc[k]!r}: the mission sets it to {v!r} "
                                  "(from the tug settings or the phase); set it there")
         try:
@@ -233,14 +232,15 @@ class DetumblePhase:
 
 
 def _phase(p: TugPhase | DetumblePhase | dict[str, Any], i: int) -> TugPhase | DetumblePhase:
+    detumble = isinstance(p, DetumblePhase) or (isinstance(p, dict) and p.get("kind") == "detumble")
+    if detumble and i > 0:
+        raise ValueError(f"phases[{i}].kind = 'detumble': only a removal's first phase detumbles "
+                         "(the detumble engine's run)")
     if isinstance(p, (TugPhase, DetumblePhase)):
         return p
     if not isinstance(p, dict):
         raise TypeError(f"phases[{i}] = {p!r}: expected a TugPhase, a DetumblePhase or a dict of its fields")
-    if p.get("kind") == "detumble":
-        if i > 0:
-            raise ValueError(f"phases[{i}].kind = 'detumble': only a removal's first phase detumbles "
-                             "(the detumble engine's run)")
+    if detumble:
         return DetumblePhase.from_dict(p, i)
     try:
         return TugPhase.from_dict({"name": p.get("kind", "phase"), **p})  # unnamed: named by its kind
@@ -264,10 +264,6 @@ def mission(base: TugSettings | dict[str, Any] | str | None = None,
     if not phases:
         raise ValueError("phases = []: a mission needs at least one phase")
     ps = [_phase(p, i) for i, p in enumerate(phases)]
-    for i, p in enumerate(ps[1:], start=1):
-        if isinstance(p, DetumblePhase):
-            raise ValueError(f"phases[{i}].kind = 'detumble': only a removal's first phase detumbles "
-                             "(the detumble engine's run)")
     if isinstance(ps[0], DetumblePhase):
         if len(ps) < 2:
             raise ValueError("phases: a removal needs phases after its detumble (a transfer or a tug)")
