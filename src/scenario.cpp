@@ -140,8 +140,8 @@ void validate(const Scenario& s) {
   if (!(s.hold_slew_h > 0 && s.hold_slew_h <= 1000)) fail("hold_slew_h", s.hold_slew_h, "must be in (0, 1000] h");
   if (!(s.hold_bandwidth_n >= 1 && s.hold_bandwidth_n <= 1000))
     fail("hold_bandwidth_n", s.hold_bandwidth_n, "must be in [1, 1000]");
-  if (s.guidance != "orbit" && s.guidance != "hold")
-    throw InvalidInput("guidance", s.guidance, "must be 'orbit' or 'hold'");
+  if (s.guidance != "orbit" && s.guidance != "hold" && s.guidance != "replan")
+    throw InvalidInput("guidance", s.guidance, "must be 'orbit', 'hold' or 'replan'");
   if (!(s.replan_h > 0 && s.replan_h <= 1e4)) fail("replan_h", s.replan_h, "must be in (0, 1e4] h");
   if (s.replan_when != "always" && s.replan_when != "stall")
     throw InvalidInput("replan_when", s.replan_when, "must be 'always' or 'stall'");
@@ -151,11 +151,11 @@ void validate(const Scenario& s) {
     fail("hold_directions", s.hold_directions, "must be in [1, 20000]");
   if (!(s.hold_stall_ratio >= 1 && s.hold_stall_ratio <= 1e3))
     fail("hold_stall_ratio", s.hold_stall_ratio, "must be in [1, 1e3]");
-  if (s.guidance == "hold") {
+  if (s.guidance == "hold" || s.guidance == "replan") {
     if (s.relative_motion != RelativeMotion::Orbit)
-      throw InvalidInput("guidance", s.guidance, "the held guidance needs relative_motion = 'orbit'");
+      throw InvalidInput("guidance", s.guidance, "guidance '" + s.guidance + "' needs relative_motion = 'orbit'");
     if (s.hold_N_m)
-      throw InvalidInput("hold_N_m", "given", "guidance 'hold' chooses the hold point itself: hold_N_m must be None");
+      throw InvalidInput("hold_N_m", "given", "guidance '" + s.guidance + "' plans itself: hold_N_m must be None");
   }
   if (s.potential_law != "energy" && s.potential_law != "momentum-energy" && s.potential_law != "minor-axis-energy")
     throw InvalidInput("potential_law", s.potential_law, "must be 'energy', 'momentum-energy' or 'minor-axis-energy'");

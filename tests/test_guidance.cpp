@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The held guidance inside the event loop (guidance.hpp, Scenario::guidance = "hold",
 // docs/model.md §10.5): the planner's parts against independent formulas, the re-plan events
-// against a fixed hold point, and the new fields' validation.
+// against a fixed hold point, and the new fields' validation; the re-planned natural orbit
+// (guidance "replan", OrbitPlanner) against dense samples of its orbits.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 
 #include "touchless/control.hpp"
 #include "touchless/geometry.hpp"
@@ -179,4 +181,96 @@ TEST_CASE("Guidance hold: bad settings are refused naming the field", "[guidance
   s.guidance = "hold";
   s.relative_motion = RelativeMotion::FixedInertial;
   CHECK_THROWS_WITH(validate(s), Contains("guidance") && Contains("relative_motion"));
+}
+
+namespace {
+//! [m] min |r_H| over one period from t0 of the natural orbit X, densely sampled (eq 12).
+double orbit_min_m(const Vector6d& X, double n, double t0, int samples = 20000) {
+  double m = std::numeric_limits<double>::infinity();
+  for (int j = 0; j <= samples; ++j) {
+    Eigen::Vector3d r, v;
+    lroe_to_rv(X, n, t0 + j * (2 * kPi / n) / samples, r, v);
+    m = std::min(m, r.norm());
+  }
+  return m;
+}
+}  // namespace
+
+TEST_CASE("Guidance replan: the first orbit is drift-free at 1.02 x the keep-out, the impulses passively safe",
+          "[guidance]") {
+  const MassProperties mp = box_and_panel();
+  const MsmInteraction<3> msm(msm_model<3>(mp.cm_B_m), SphereSet<1>(VectorN<1>::Constant(2.0), Positions<1>::Zero()));
+  const double n = kMeanMotionGEO, keep = 12.5;
+  OrbitPlanner planner(mp.inertia_cm_B, n, keep, 20e3, 20e3);
+  const Quat q = Quat(0.9, 0.1, -0.3, 0.2).normalized();
+  const Eigen::Vector3d w = Eigen::Vector3d(0.9, 1.7, -0.6) * kDeg;
+  const OrbitPlan p = planner.first(msm, q, w, 0);
+  CHECK(p.X_r_m[2] == 0.0);  // x_off = 0: no along-track drift
+  CHECK(p.min_separation_m == Approx(1.02 * keep).epsilon(1e-12));  // scaled on its samples
+  CHECK(orbit_min_m(p.X_r_m, n, 0.0) == Approx(1.02 * keep).epsilon(2e-3));
+  CHECK(orbit_min_m(p.X_r_m, n, 0.0) >= keep);
+  CHECK(p.reach_W > 0);
+  CHECK_FALSE(p.impulse);
+  // Reproducible from its seed; another seed searches another stream.
+  CHECK(planner.first(msm, q, w, 0).X_r_m == p.X_r_m);
+  CHECK(planner.first(msm, q, w, 1).X_r_m != p.X_r_m);
+
+  // An impulse 5 h later from a point of that orbit: through the same position, drift-free,
+  // never inside the keep-out over its whole orbit, and its Delta-V is the velocity jump.
+  const double t = 5 * 3600.0;
+  Eigen::Vector3d r, v;
+  lroe_to_rv(p.X_r_m, n, t, r, v);
+  const OrbitPlan i = planner.impulse(msm, q, w, t, r, v, 3);
+  REQUIRE(i.impulse);
+  Eigen::Vector3d r1, v1;
+  lroe_to_rv(i.X_r_m, n, t, r1, v1);
+  CHECK((r1 - r).norm() < 1e-9 * r.norm());
+  CHECK((v1 - i.v_new_H_m_s).norm() < 1e-12);
+  CHECK(std::abs(i.X_r_m[2]) < 1e-9 * i.X_r_m.norm());
+  CHECK(orbit_min_m(i.X_r_m, n, t) >= keep);
+  CHECK(i.dv_m_s == Approx((i.v_new_H_m_s - v).norm()).epsilon(1e-14));
+  // At least as good as flying on: the current orbit (drift-free already) is a candidate.
+  CHECK(i.reach_W >= p.reach_W * (1 - 1e-9) - 1e-12);
+}
+
+TEST_CASE("Guidance replan: the run starts on the planned orbit, each impulse in dV, never inside the keep-out",
+          "[guidance][simulator]") {
+  Scenario s = preset("fig8");
+  s.hours = 12;
+  s.guidance = "replan";
+  s.replan_h = 4;
+  s.output_dt_s = 600;
+  const Result r = simulate(s);
+  REQUIRE(r.completed);
+  CHECK(r.stats.replans == 3);  // t = 0, 4 h, 8 h
+  CHECK(r.X_r_m[2] == 0.0);
+  CHECK(r.scenario.X_r_m == r.X_r_m);
+  Eigen::Vector3d r0, v0;
+  lroe_to_rv(r.X_r_m, s.mean_motion_rad_s, 0.0, r0, v0);
+  CHECK((r.r_H_m.row(0).transpose() - r0).norm() < 1e-12);
+  CHECK((r.v_H_m_s.row(0).transpose() - v0).norm() < 1e-15);
+  CHECK(r.stats.min_separation_m >= keep_out_distance_m(s));
+  CHECK(r.stats.impulse_dv_m_s > 0);
+  CHECK(r.dV_m_s[r.size() - 1] >= r.stats.impulse_dv_m_s);
+  for (Eigen::Index k = 1; k < r.size(); ++k) CHECK(r.dV_m_s[k] >= r.dV_m_s[k - 1]);
+  // replan_when stall with no state stalled: the paper's run (only stops at the re-plan times).
+  Scenario st = preset("fig8");
+  st.hours = 8;
+  st.output_dt_s = 600;
+  const Result o = simulate(st);
+  st.guidance = "replan";
+  st.replan_when = "stall";
+  st.hold_stall_ratio = 1.0;
+  const Result rs = simulate(st);
+  CHECK(rs.stats.replans == 0);
+  CHECK(rs.X_r_m == o.X_r_m);
+  CHECK(o.T_J[o.size() - 1] == Approx(rs.T_J[rs.size() - 1]).epsilon(1e-7));
+  Scenario bad = preset("fig8");
+  bad.guidance = "replan";
+  bad.hold_N_m = Eigen::Vector3d(0, 15, 0);
+  CHECK_THROWS_WITH(validate(bad), Contains("hold_N_m"));
+  bad = preset("fig8");
+  bad.guidance = "replan";
+  bad.relative_motion = RelativeMotion::FixedInertial;
+  CHECK_THROWS_WITH(validate(bad), Contains("guidance") && Contains("relative_motion"));
 }

@@ -219,6 +219,9 @@ class DetumbleModel {
     const double wc = s_.hold_bandwidth_n * n_;
     hold_kp_ = wc * wc, hold_kd_ = 2.0 * wc;
   }
+  //! Flies the natural orbit X [m] (LROE, eq 12) from now on (guidance "replan"). The
+  //! right-hand side changes: the event loop restarts the integrator after it.
+  void set_reference(const Vector6d& X) { X_r_ = X; }
   //! The hold point in N [m] the servicer is flown to (zero: none, the reference orbit).
   Eigen::Vector3d hold_point_N() const { return hold_ ? hold_p1_N_ : Eigen::Vector3d::Zero(); }
   //! The control interaction (about the CM the controller believes in), for the planner.

@@ -139,9 +139,11 @@ struct Scenario {
   double hold_bandwidth_n = 100.0;  //!< closed-loop natural frequency of the hold feedback [multiples of n]
   //! "orbit" (DEFAULT): the reference orbit X_r flown by the LROE feedback, or the fixed hold_N_m;
   //! "hold": held by thrust at the reach map's maximum at hold_distance_m, re-planned by the
-  //! event loop at t = 0 and every replan_h on the current state (guidance.hpp, docs/model.md §10.5).
+  //! event loop at t = 0 and every replan_h on the current state (guidance.hpp, docs/model.md §10.5);
+  //! "replan": natural drift-free orbits, the first planned at t = 0, then every replan_h one
+  //! impulse onto the best passively safe one through the servicer's position (OrbitPlanner).
   std::string guidance = "orbit";
-  double replan_h = 4.0;               //!< [h] re-plan period of guidance "hold"
+  double replan_h = 4.0;               //!< [h] re-plan period of guidances "hold" and "replan"
   //! "always": every re-plan; "stall": fly X_r until I_d / I_min <= hold_stall_ratio, then hold.
   std::string replan_when = "always";
   double hold_distance_m = 0.0;        //!< [m] hold distance of guidance "hold" (0: 1.02 x the keep-out)
@@ -294,11 +296,13 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("guidance", &S::guidance,
     "'orbit' (DEFAULT): the reference orbit X_r flown by the LROE feedback (the paper), or the fixed hold_N_m;\n"
     "'hold': held by thrust at the direction of the largest reach at hold_distance_m, re-planned at t = 0 and\n"
-    "every replan_h on the current spin state, slewing there over hold_slew_h (docs/model.md §10.5)");
-  v("replan_h", &S::replan_h, "[h] re-plan period of guidance 'hold', in (0, 1e4]");
+    "every replan_h on the current spin state, slewing there over hold_slew_h (docs/model.md §10.5);\n"
+    "'replan': natural drift-free orbits of the largest mean reach, the first planned at t = 0, then every\n"
+    "replan_h one impulse onto the best passively safe orbit through the servicer's position (§10.4)");
+  v("replan_h", &S::replan_h, "[h] re-plan period of guidances 'hold' and 'replan', in (0, 1e4]");
   v("replan_when", &S::replan_when,
-    "'always' (DEFAULT): guidance 'hold' re-plans at every replan_h; 'stall': it flies X_r until the spin is\n"
-    "mostly about the minor axis (I_d / I_min <= hold_stall_ratio at a re-plan time), then holds");
+    "'always' (DEFAULT): guidance 'hold' or 'replan' re-plans at every replan_h; 'stall': it flies X_r until the\n"
+    "spin is mostly about the minor axis (I_d / I_min <= hold_stall_ratio at a re-plan time), then plans");
   v("hold_distance_m", &S::hold_distance_m,
     "[m] hold distance of guidance 'hold', at least the keep-out distance; 0 (DEFAULT): 1.02 x the keep-out");
   v("hold_directions", &S::hold_directions, "directions in N of guidance 'hold''s reach map, in [1, 20000]");

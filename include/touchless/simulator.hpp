@@ -46,7 +46,8 @@ struct RunStats {
   long charging_reused = 0;              //!< switch transitions reused (Scenario::charging_reuse_rtol)
   long charging_window_restarts = 0;     //!< restarts where an averaged window closed without a switch
   double min_separation_m = 0;           //!< [m] smallest |r| on the output grid and at the switches
-  long replans = 0;                      //!< hold points chosen by guidance "hold"
+  long replans = 0;                      //!< hold points chosen by guidance "hold", orbits by "replan"
+  double impulse_dv_m_s = 0;             //!< [m/s] of dV, the impulses of guidance "replan"
   std::string exit = "time";             //!< how a completed run ended: "time" or "T-ratio" (stop_T_ratio)
 };
 
@@ -86,7 +87,9 @@ void visit_members(FieldTag<RunStats>, V&& v) {
     "restarts where an averaged transition window closed without a switch (charging_transitions 'averaged')");
   v("min_separation_m", &S::min_separation_m,
     "[m] smallest servicer-to-target-CM distance on the output grid and at the switches (compare keep_out_m)");
-  v("replans", &S::replans, "hold points chosen by guidance 'hold' (t = 0 and the re-plans that moved it)");
+  v("replans", &S::replans,
+    "hold points chosen by guidance 'hold' (t = 0 and the re-plans that moved it), orbits adopted by 'replan'");
+  v("impulse_dv_m_s", &S::impulse_dv_m_s, "[m/s] of the Delta-V, the impulses onto the orbits of guidance 'replan'");
   v("exit", &S::exit, "how a completed run ended: 'time' (its hours) or 'T-ratio' (Scenario stop_T_ratio reached)");
 }
 

@@ -41,14 +41,19 @@ class Simulator final : public Callbacks {
     charging_ = s_.charging && s_.potentials_on;
     averaged_ = charging_ && s_.charging_transitions == "averaged";
     if (charging_) setup_charging();
-    if (s_.guidance == "hold") {
-      if constexpr (is_reach_interaction_v<Control>)
+    if (s_.guidance == "hold" || s_.guidance == "replan") {
+      if constexpr (is_reach_interaction_v<Control>) {
+        // The stall test of replan_when "stall" is the hold planner's for both guidances.
         planner_.emplace(model_.inertia(), hold_guidance_distance_m(s_), s_.hold_directions, s_.hold_stall_ratio,
                          s_.phi_max_V, s_.phi_T_V);
-      else
+        if (s_.guidance == "replan")
+          orbit_planner_.emplace(model_.inertia(), s_.mean_motion_rad_s, keep_out_distance_m(s_), s_.phi_max_V,
+                                 s_.phi_T_V);
+      } else {
         throw InvalidInput("guidance", s_.guidance,
-                           "the held guidance's reach map needs a control interaction with the whole torque "
+                           "the re-planned guidances' reach map needs a control interaction with the whole torque "
                            "decomposition (L_SS_B, L_TT_B)");
+      }
     }
   }
 
@@ -87,6 +92,10 @@ class Simulator final : public Callbacks {
     res.X_r_m = X_r_;
     allocate(res, n_samples);
 
+    // Guidance "replan" with the servicer not yet placed: the first natural orbit is planned
+    // on the initial spin state and the run starts on it.
+    if (orbit_planner_ && !s_.r0_H_m && (s_.replan_when == "always" || planner_->stalled(s_.omega0_BN_B_rad_s)))
+      first_orbit(res);
     State y = initial_state();
     try {
       if (model_.sensing_on()) {
@@ -94,7 +103,7 @@ class Simulator final : public Callbacks {
         model_.sensing_error = readings_.read(0.0);
       }
       model_.start(y);
-      if (planner_) replan(0.0, y, res);
+      if (planner_ && !(orbit_planner_ && res.stats.replans > 0)) replan(0.0, y, res);
       model_.sign = s_.potentials_on ? model_.optimal_sign(0.0, y) : 1.0;
     } catch (const std::exception& e) {
       // The first evaluation of the control model (found by fuzz_simulate: a reference orbit
@@ -290,7 +299,9 @@ class Simulator final : public Callbacks {
   //! Guidance "hold" at (t, y): plans on the current spin state and slews from the current
   //! position to the new hold point; with replan_when "stall" only once the spin is stalled.
   //! False when it left the reference as it was.
-  bool replan(double t, const State& y, Result& res) {
+  //! Guidance "replan" at (t, y): one impulse onto the best passively safe natural orbit
+  //! through the servicer's position (OrbitPlanner::impulse); y's velocity and Delta-V change.
+  bool replan(double t, State& y, Result& res) {
     if constexpr (!is_reach_interaction_v<Control>) {
       (void)t, (void)y, (void)res;
       return false;  // refused at construction
@@ -298,11 +309,37 @@ class Simulator final : public Callbacks {
     const Quat q = normalized(Quat(y.segment<4>(Idx::quat)));
     const Eigen::Vector3d w = y.segment<3>(Idx::omega);
     if (s_.replan_when == "stall" && !planner_->stalled(w)) return false;
+    if (orbit_planner_) {
+      const Eigen::Vector3d r = y.segment<3>(Idx::r), v = y.segment<3>(Idx::v);
+      const OrbitPlan p = orbit_planner_->impulse(model_.control(), q, w, t, r, v, uint64_t(res.stats.replans));
+      if (!p.impulse) return false;
+      y.segment<3>(Idx::v) = p.v_new_H_m_s;
+      y[Idx::dv] += p.dv_m_s;
+      res.stats.impulse_dv_m_s += p.dv_m_s;
+      model_.set_reference(p.X_r_m);
+      ++res.stats.replans;
+      return true;
+    }
     const HoldPlan p = planner_->plan(model_.control(), q, w);
     const Eigen::Vector3d p0_N = dcm_NH(cos_sin(s_.mean_motion_rad_s * t)) * y.segment<3>(Idx::r);
     model_.set_hold(t, p0_N, p.hold_N_m);
     ++res.stats.replans;
     return true;
+    }
+  }
+
+  //! Guidance "replan" at t = 0: the natural orbit of the largest mean reach at 1.02 x the
+  //! keep-out (OrbitPlanner::first) becomes the reference the run starts on.
+  void first_orbit(Result& res) {
+    if constexpr (is_reach_interaction_v<Control>) {
+      const OrbitPlan p = orbit_planner_->first(model_.control(), normalized(s_.quat0_BN), s_.omega0_BN_B_rad_s, 0);
+      X_r_ = p.X_r_m;
+      model_.set_reference(X_r_);
+      res.X_r_m = X_r_;
+      res.scenario.X_r_m = X_r_;
+      ++res.stats.replans;
+    } else {
+      (void)res;
     }
   }
 
@@ -578,7 +615,8 @@ class Simulator final : public Callbacks {
   DetumbleModel<Truth, Control> model_;
   bool in_dwell_ = false;
   ReadingErrors readings_;
-  std::optional<HoldPlanner> planner_;  // guidance "hold"
+  std::optional<HoldPlanner> planner_;         // guidances "hold" and "replan" (its stall test)
+  std::optional<OrbitPlanner> orbit_planner_;  // guidance "replan"
 
   // Charging in the loop (Scenario::charging).
   static constexpr double kChargingAtol_V = 1e-3;  // [V] absolute tolerance of the propagations

@@ -1,7 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Guidance beyond the paper (docs/model.md §10): the reach map, the torque authority about
-the principal axes, a relative-orbit planner on the current spin state, and the re-planned
-run that flies it.
+the principal axes and the per-state bound.
 
 - :func:`reach_map` - the energy rate the potential law can extract on average, from the
   control model, as a function of the servicer's direction (in N) and distance, for a given
@@ -9,18 +8,12 @@ run that flies it.
   at each direction, and the greedy sign (eq 11) is taken at every instant.
 - :func:`axis_authority` - the largest and the median switchable torque
   phi_max |phi_T| |e_i . L_ST| about each principal axis e_i, over directions at a distance.
-- :func:`plan_orbit` - the natural CW orbit (LROE, no drift) that maximises the mean reach
-  over one orbit, with every sampled |r| at or above the approach distance.
-- :func:`plan_impulse` - the natural orbit through the servicer's position, one impulse
-  away, with the largest mean reach among those that never enter the keep-out.
-- :func:`replanned_run` - a run in segments, each starting where the previous one ended
-  (Scenario.r0_H_m, v0_H_m_s): the servicer moved between natural orbits by impulses or by
-  the LROE feedback. Delta-V, switches and the smallest separation are summed over the segments.
 
-The held guidance (the servicer held by thrust at the direction of the largest reach, the
-guidance that detumbles every tumble of the study, docs/model.md §10.5) is not here: it is
-``Scenario.guidance = "hold"``, re-planned by the engine's own event loop (guidance.hpp), so
-that nothing restarts at a re-plan and its Result is a whole one.
+The guidances that re-plan on the current spin state are scenario fields, run by the
+engine's own event loop (guidance.hpp), so that nothing restarts at a re-plan and the Result
+is a whole one: ``Scenario.guidance = "hold"`` (held by thrust at the direction of the
+largest reach, docs/model.md §10.5) and ``"replan"`` (natural orbits of the largest mean
+reach, re-targeted by one passively safe impulse every replan_h, §10.4).
 
 The control model's torque about the CM is what the maps use: they say what the controller
 can do with what it believes, not what the truth would do.
@@ -29,8 +22,7 @@ can do with what it believes, not what the truth would do.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -39,16 +31,12 @@ from . import _core
 from ._core import Scenario
 
 __all__ = [
-    "Plan",
-    "ReplannedResult",
     "axis_authority",
     "control_interaction",
     "dcm_BN",
     "dynamic_inertia_ratio",
     "minor_axis_part",
-    "plan_orbit",
     "reach_map",
-    "replanned_run",
 ]
 
 
@@ -62,17 +50,6 @@ def dcm_BN(q: Any) -> np.ndarray:
             [2 * (b1 * b3 + b0 * b2), 2 * (b2 * b3 - b0 * b1), b0 * b0 - b1 * b1 - b2 * b2 + b3 * b3],
         ]
     )
-
-
-def _quat_from_dcm(C: np.ndarray) -> np.ndarray:
-    """Euler parameters (scalar first, b0 >= 0) of a DCM: the engine's (attitude.hpp)."""
-    return np.asarray(_core.quat_from_dcm(np.asarray(C, dtype=float)))
-
-
-def _dcm_NH(nt: float) -> np.ndarray:
-    """[NH] at Hill angle n t (control.hpp dcm_NH): columns o_r, o_theta, o_h in N."""
-    c, s = math.cos(nt), math.sin(nt)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def control_interaction(s: Scenario) -> _core.MsmInteraction:
@@ -168,265 +145,6 @@ def axis_authority(s: Scenario, distance_m: float, directions: int = 400) -> dic
 # --- The orbit planner -----------------------------------------------------------------
 
 
-def _cw_matrices(n: float, t: np.ndarray) -> np.ndarray:
-    """(k, 3, 6) maps from LROE X = [A1, A2, x_off, y_off, B1, B2] to r_H at times t (eq 12)."""
-    c, s = np.cos(n * t), np.sin(n * t)
-    M = np.zeros((t.size, 3, 6))
-    M[:, 0, 0], M[:, 0, 1], M[:, 0, 2] = c, -s, 1.0
-    M[:, 1, 0], M[:, 1, 1], M[:, 1, 2], M[:, 1, 3] = -2 * s, -2 * c, -1.5 * n * t, 1.0
-    M[:, 2, 4], M[:, 2, 5] = c, -s
-    return M
-
-
-@dataclass
-class Plan:
-    """A planned orbit: X_r [m] (LROE), its mean reach [W] and the separations it keeps."""
-
-    X_r_m: np.ndarray
-    mean_reach_W: float
-    min_separation_m: float
-    max_separation_m: float
-    candidates: int
-    alternatives: list[np.ndarray] = field(default_factory=list)
-    transfer_min_separation_m: float = math.nan  #: [m] on the checked transfer (replanned_run)
-    dv_m_s: float = 0.0  #: [m/s] the impulse onto the orbit (plan_impulse)
-    v_new_H_m_s: np.ndarray | None = None  #: [m/s] the velocity after the impulse (plan_impulse)
-
-
-class _OrbitObjective:
-    """Mean reach over one orbit of a batch of LROE sets, from a reach map on a Fibonacci grid
-    of directions in N at distances d0 * (1, 1.5, 2.25, 3.375): linear in log distance between
-    them (nearest direction), below d0 the d0 value, beyond the last falling as 1/d^4."""
-
-    FACTORS = (1.0, 1.5, 2.25, 3.375)
-
-    def __init__(self, s: Scenario, quat_BN: Any, omega_BN_B: Any, d0: float, directions: int, samples: int,
-                 window_s: float = 1800.0, map_samples: int = 60) -> None:
-        from .studies._common import fibonacci_sphere
-
-        self.grid = fibonacci_sphere(directions)
-        self.d0 = d0
-        self.R = reach_map(s, self.grid, d0 * np.asarray(self.FACTORS), quat_BN, omega_BN_B, window_s=window_s,
-                           samples=map_samples)
-        n = float(s.mean_motion_rad_s)
-        t = np.arange(samples) * (2 * math.pi / n) / samples
-        self.M = _cw_matrices(n, t)
-        self.NH = np.stack([_dcm_NH(n * ti) for ti in t])
-
-    def __call__(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(mean reach [W], min |r| [m], max |r| [m]) of each row of X (c, 6)."""
-        r = np.einsum("kij,cj->cki", self.M, X)  # (c, k, 3) in H
-        d = np.linalg.norm(r, axis=2)
-        u_N = np.einsum("kij,ckj->cki", self.NH, r) / np.maximum(d, 1e-300)[:, :, None]
-        j = np.argmax(u_N @ self.grid.T, axis=2)  # nearest grid direction, (c, k)
-        last = len(self.FACTORS) - 1
-        x = np.log(np.maximum(d, self.d0) / self.d0) / math.log(1.5)
-        lo = np.floor(np.minimum(x, last - 1e-9)).astype(int)
-        f = np.minimum(x - lo, 1.0)
-        val = (1 - f) * self.R[lo, j] + f * self.R[lo + 1, j]
-        far = x > last
-        if far.any():
-            d_last = self.d0 * self.FACTORS[-1]
-            val = np.where(far, self.R[last, j] * (d_last / np.maximum(d, d_last)) ** 4, val)
-        return val.mean(axis=1), d.min(axis=1), d.max(axis=1)
-
-
-def plan_orbit(
-    s: Scenario,
-    quat_BN: Any = None,
-    omega_BN_B: Any = None,
-    *,
-    approach_m: float | None = None,
-    directions: int = 160,
-    candidates: int = 4000,
-    seed: int = 0,
-    samples: int = 72,
-    alternatives: int = 6,
-) -> Plan:
-    """The drift-free natural CW orbit (x_off = 0) whose mean reach over one orbit is largest,
-    scaled so that its smallest sampled |r| is approach_m (default: 1.02 times the keep-out
-    distance): random LROE directions, then a shrinking local search around the best. The
-    reach map (:class:`_OrbitObjective`) is on ``directions`` Fibonacci directions in N; the
-    H frame of the plan is N at t = 0 (a segment of :func:`replanned_run`).
-
-    alternatives: how many of the best random candidates are kept in Plan.alternatives, for
-    a transfer that would come too close."""
-    d0 = float(approach_m if approach_m is not None else 1.02 * s.keep_out_distance_m())
-    if not (d0 >= s.keep_out_distance_m() and math.isfinite(d0)):
-        raise ValueError(f"approach_m = {d0!r}: must be finite and >= the keep-out distance {s.keep_out_distance_m()}")
-    obj = _OrbitObjective(s, quat_BN, omega_BN_B, d0, directions, samples)
-    rng = np.random.default_rng(seed)
-    free = [0, 1, 3, 4, 5]  # x_off = 0: no along-track drift
-
-    def objective(U: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        X = np.zeros((U.shape[0], 6))
-        X[:, free] = U
-        _, dmin, _ = obj(X)
-        X *= (d0 / dmin)[:, None]
-        J, dmin, dmax = obj(X)
-        return J, X, np.column_stack([dmin, dmax])
-
-    U = rng.normal(size=(candidates, 5))
-    J, X, _ = objective(U)
-    best = int(np.argmax(J))
-    u, Jb = U[best].copy(), float(J[best])
-    step = 0.3
-    for _ in range(40):
-        trial = u + step * np.linalg.norm(u) * rng.normal(size=(64, 5))
-        Jt, _, _ = objective(trial)
-        k = int(np.argmax(Jt))
-        if Jt[k] > Jb:
-            u, Jb = trial[k].copy(), float(Jt[k])
-        else:
-            step *= 0.7
-    J1, X1, d1 = objective(u[None, :])
-    # Alternatives for a transfer that is not safe: the best distinct random candidates.
-    order = np.argsort(-J)
-    alts = [X[i] for i in order[: 4 * alternatives] if J[i] > 0][::4][:alternatives]
-    return Plan(X1[0], float(J1[0]), float(d1[0, 0]), float(d1[0, 1]), candidates + 40 * 64, alts)
-
-
-def plan_impulse(
-    s: Scenario,
-    quat_BN: Any,
-    omega_BN_B: Any,
-    r_H_m: Any,
-    v_H_m_s: Any,
-    *,
-    directions: int = 120,
-    candidates: int = 3000,
-    seed: int = 0,
-    samples: int = 144,
-    margin: float = 1.01,
-) -> Plan:
-    """The natural, drift-free CW orbit through the servicer's position r_H_m now that has the
-    largest mean reach and keeps |r| >= margin x the keep-out distance over its whole orbit
-    (sampled ``samples`` times): reached by one impulse, Plan.dv_m_s = |v_new - v_H_m_s|. Every
-    orbit flown is then passively safe: without further impulses it never enters the keep-out.
-    The candidates are the velocities (v_x, -2 n x, v_z) (v_y fixed by x_off = 0) and the
-    current orbit's with its drift removed; the current one is kept unless a candidate is better."""
-    n = float(s.mean_motion_rad_s)
-    r = np.asarray(r_H_m, dtype=float)
-    v = np.asarray(v_H_m_s, dtype=float)
-    keep = margin * s.keep_out_distance_m()
-    if not (np.linalg.norm(r) >= s.keep_out_distance_m()):
-        raise ValueError(f"r_H_m = {r.tolist()}: inside the keep-out distance {s.keep_out_distance_m()} m")
-    obj = _OrbitObjective(s, quat_BN, omega_BN_B, s.keep_out_distance_m(), directions, samples, map_samples=45)
-    rng = np.random.default_rng(seed)
-    scale = n * max(float(np.linalg.norm(r)), keep) * 2.0
-    V = np.column_stack([rng.uniform(-scale, scale, candidates), np.full(candidates, -2 * n * r[0]),
-                         rng.uniform(-scale, scale, candidates)])
-    V = np.vstack([[v[0], -2 * n * r[0], v[2]], V])  # first: the current orbit without its drift
-    X = np.array([_lroe_at_zero(r, vi, n) for vi in V])
-    J, dmin, dmax = obj(X)
-    ok = dmin >= keep
-    if not ok.any():  # not even the current orbit: keep it (the feedback holds it) and say so
-        X0 = _lroe_at_zero(r, v, n)
-        return Plan(X0, -math.inf, float(dmin[0]), float(dmax[0]), len(V), dv_m_s=0.0)
-    Jm = np.where(ok, J, -np.inf)
-    k = int(np.argmax(Jm))
-    # A local refinement around the best velocity.
-    best_v, best_J = V[k].copy(), float(Jm[k])
-    step = 0.2 * scale
-    for _ in range(25):
-        trial = best_v + np.column_stack([rng.normal(0, step, 48), np.zeros(48), rng.normal(0, step, 48)])
-        Xt = np.array([_lroe_at_zero(r, vi, n) for vi in trial])
-        Jt, dt_min, _ = obj(Xt)
-        Jt = np.where(dt_min >= keep, Jt, -np.inf)
-        i = int(np.argmax(Jt))
-        if Jt[i] > best_J:
-            best_v, best_J = trial[i].copy(), float(Jt[i])
-        else:
-            step *= 0.7
-    Xb = _lroe_at_zero(r, best_v, n)
-    Jb, db_min, db_max = obj(Xb[None, :])
-    return Plan(Xb, float(Jb[0]), float(db_min[0]), float(db_max[0]), len(V) + 25 * 48,
-                dv_m_s=float(np.linalg.norm(best_v - v)), v_new_H_m_s=best_v)
-
-
-# --- The re-planned run ----------------------------------------------------------------
-
-
-def _safe_transfer(s: Scenario, plan: Plan, r0: Any, v0: Any, q: Any, w: Any, seg_s: float) -> np.ndarray | None:
-    """The first of the plan and its alternatives whose transfer from (r0, v0), flown by the
-    LROE feedback over the segment, keeps |r| >= keep_out_m at every output sample (10 s);
-    else None (no safe plan). The check
-    runs the engine with the potentials off: with the control model as the truth the
-    feed-forward cancels the electrostatic acceleration, so the path is the same."""
-    from .scenarios import scenario
-
-    for X in (plan.X_r_m, *plan.alternatives):
-        try:
-            chk = _core.simulate(
-                scenario(
-                    s,
-                    potentials_on=False,
-                    orbit="custom",
-                    X_r_m=[float(x) for x in X],
-                    hours=seg_s / 3600.0,
-                    output_dt_s=10.0,
-                    quat0_BN=[float(x) for x in q],
-                    omega0_BN_B_rad_s=[float(x) for x in w],
-                    r0_H_m=[float(x) for x in r0],
-                    v0_H_m_s=[float(x) for x in v0],
-                )
-            )
-        except (ValueError, _core.SimulationError):
-            continue
-        sep = float(chk.stats["min_separation_m"])
-        if sep >= s.keep_out_distance_m():
-            plan.transfer_min_separation_m = sep
-            return np.asarray(X, dtype=float)
-    return None
-
-
-@dataclass
-class ReplannedResult:
-    """A run of :func:`replanned_run`: the histories joined over the segments (t [s] from the
-    start, T [J], omega_BN_B [rad/s] in B, r_H [m] in the Hill frame of each segment, dV
-    [m/s] summed), the plans and the totals."""
-
-    t: np.ndarray
-    T: np.ndarray
-    omega_BN_B: np.ndarray
-    r_H: np.ndarray
-    dV: np.ndarray
-    plans: list[Plan] = field(default_factory=list)
-    plan_times_h: list[float] = field(default_factory=list)  #: [h] when each plan was adopted
-    switches: int = 0
-    impulse_dv_m_s: float = 0.0  #: [m/s] of the Delta-V, the impulses of the plans
-    min_separation_m: float = math.inf
-    wall_s: float = 0.0
-    completed: bool = True
-    error: str = ""
-    scenario: Scenario | None = None
-
-    @property
-    def hours(self) -> np.ndarray:
-        return self.t / 3600.0
-
-    @property
-    def stats(self) -> dict[str, Any]:
-        """The totals under the names of Result.stats."""
-        return {"switches": self.switches, "min_separation_m": self.min_separation_m, "wall_s": self.wall_s}
-
-
-def _lroe_at_zero(r: np.ndarray, v: np.ndarray, n: float) -> np.ndarray:
-    """LROE at t = 0 of (r_H [m], v_H [m/s]) (orbit.hpp rv_to_lroe with c = 1, s = 0)."""
-    xo = 4 * r[0] + 2 * v[1] / n
-    A1, A2 = r[0] - xo, -v[0] / n
-    return np.array([A1, A2, xo, r[1] + 2 * A2, r[2], -v[2] / n])
-
-
-def _shift_lroe(X: np.ndarray, n: float, tau: float) -> np.ndarray:
-    """The LROE, in a frame whose t = 0 is tau, of the natural orbit X (eq 12 at tau)."""
-    A1, A2, xo, yo, B1, B2 = X
-    c, s_ = math.cos(n * tau), math.sin(n * tau)
-    r = np.array([A1 * c - A2 * s_ + xo, -2 * A1 * s_ - 2 * A2 * c - 1.5 * n * tau * xo + yo, B1 * c - B2 * s_])
-    v = np.array([-n * A1 * s_ - n * A2 * c, -2 * n * A1 * c + 2 * n * A2 * s_ - 1.5 * n * xo, -n * B1 * s_ - n * B2 * c])
-    return _lroe_at_zero(r, v, n)
-
-
 def minor_axis_part(s: Scenario, omega_BN_B: Any) -> np.ndarray:
     """[rad/s] The component of a rate along the minor principal axis (the stalled spin)."""
     inertia = np.asarray(s.mass_properties().inertia_cm_B_kg_m2, dtype=float)
@@ -442,146 +160,6 @@ def dynamic_inertia_ratio(s: Scenario, omega_BN_B: Any) -> float:
     H = inertia @ w
     two_T = float(w @ H)
     return float(H @ H / two_T / np.linalg.eigvalsh(inertia)[0]) if two_T > 0 else math.nan
-
-
-def replanned_run(
-    s: Scenario,
-    *,
-    replan_h: float = 24.0,
-    approach_m: float | Sequence[float] | None = None,
-    when: str = "always",
-    transfer: str = "impulse",
-    segment_h: float = 12.0,
-    stall_ratio: float = 1.1,
-    seed: int = 0,
-    progress: Callable[[float, float], Any] | None = None,
-) -> ReplannedResult:
-    """Runs s in segments; each starts where the previous one ended (r0_H_m, v0_H_m_s), in
-    the Hill frame at its start as its inertial frame (the dynamics are invariant under that
-    rotation on a circular orbit; the attitude is carried over as [B N'] = [B N] [N H](n tau)).
-
-    when = 'always': every replan_h hours :func:`plan_orbit` on the current state chooses X_r.
-    when = 'stall': the scenario's own orbit (the paper's guidance) is flown, in segments of
-    segment_h hours, until the state is a minor-axis spin (I_d / I_min <= stall_ratio); then,
-    and every replan_h hours after, the orbit is planned on the current state.
-    transfer = 'impulse' (default): each plan after the first is :func:`plan_impulse`, one
-    impulse onto a natural orbit through the servicer's position that never enters the
-    keep-out (passively safe; the impulse is added to the Delta-V). transfer = 'feedback':
-    :func:`plan_orbit` at approach_m (one distance, or several to try: the best mean reach
-    whose transfer is safe wins), flown by the LROE feedback and checked first with the engine
-    over the next 48 h (potentials off: the same path when the control model is the truth); a
-    plan none of whose candidates is safe keeps the orbit. The paper's LROE feedback moves
-    between orbits slowly and with in-plane excursions (docs/model.md §10.4). The held
-    guidance is Scenario.guidance = 'hold' (the engine re-plans it), not a transfer here."""
-    import time
-
-    from .scenarios import scenario
-
-    for name, v in (("replan_h", replan_h), ("segment_h", segment_h)):
-        if not (isinstance(v, int | float) and v > 0 and math.isfinite(v)):
-            raise ValueError(f"{name} = {v!r}: must be positive and finite")
-    if when not in ("always", "stall"):
-        raise ValueError(f"when = {when!r}: 'always' or 'stall'")
-    if transfer == "hold":
-        raise ValueError("transfer = 'hold': the held guidance is a scenario field now, "
-                         "touchless.scenario(..., guidance='hold'), re-planned by the engine's event loop")
-    if transfer not in ("impulse", "feedback"):
-        raise ValueError(f"transfer = {transfer!r}: 'impulse' or 'feedback'")
-    if not (stall_ratio >= 1 and math.isfinite(stall_ratio)):
-        raise ValueError(f"stall_ratio = {stall_ratio!r}: must be >= 1")
-    if s.relative_motion != "orbit":
-        raise ValueError(f"relative_motion = {s.relative_motion!r}: the re-planned run needs 'orbit'")
-    if s.guidance != "orbit":
-        raise ValueError(f"guidance = {s.guidance!r}: the re-planned run flies natural orbits ('orbit')")
-    approaches: list[float | None] = (
-        [None] if approach_m is None else [float(approach_m)] if isinstance(approach_m, int | float) else
-        [float(a) for a in approach_m]
-    )
-    t0 = time.perf_counter()
-    total_s = float(s.hours) * 3600.0
-    n = float(s.mean_motion_rad_s)
-    q = np.asarray(s.quat0_BN, dtype=float)
-    w = np.asarray(s.omega0_BN_B_rad_s, dtype=float)
-    r0 = v0 = None
-    X_ref: np.ndarray | None = None  # the reference in the current segment's frame
-    last_plan_s = -math.inf
-    t_done, dv_done = 0.0, 0.0
-    out = ReplannedResult(np.zeros(0), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), scenario=s)
-    ts, Ts, ws, rs, dvs = [], [], [], [], []
-    k = 0
-    while t_done < total_s * (1 - 1e-12):
-        stalled = dynamic_inertia_ratio(s, w) <= stall_ratio
-        due = t_done - last_plan_s >= replan_h * 3600.0 * (1 - 1e-9)
-        plan_now = due and (when == "always" or stalled)
-        seg_s = min((replan_h if when == "always" else segment_h) * 3600.0, total_s - t_done)
-        if plan_now and transfer == "impulse" and r0 is not None:
-            plan = plan_impulse(s, q, w, r0, v0, seed=seed + k)
-            if plan.v_new_H_m_s is not None:  # an impulse onto a better, passively safe orbit
-                v0 = plan.v_new_H_m_s
-                dv_done += plan.dv_m_s
-                out.impulse_dv_m_s += plan.dv_m_s
-                X_ref = plan.X_r_m
-                out.plans.append(plan)
-                out.plan_times_h.append(t_done / 3600.0)
-        elif plan_now:
-            best: Plan | None = None
-            for a in approaches:
-                plan = plan_orbit(s, q, w, approach_m=a, seed=seed + k)
-                X_ok = plan.X_r_m if r0 is None else _safe_transfer(s, plan, r0, v0, q, w, 48 * 3600.0)
-                if X_ok is not None and (best is None or plan.mean_reach_W > best.mean_reach_W):
-                    plan.X_r_m = X_ok
-                    best = plan
-            if best is not None:
-                out.plans.append(best)
-                X_ref = best.X_r_m
-                out.plan_times_h.append(t_done / 3600.0)
-            last_plan_s = t_done
-        overrides: dict[str, Any] = {
-            "hours": seg_s / 3600.0,
-            "quat0_BN": q.tolist(),
-            "omega0_BN_B_rad_s": w.tolist(),
-            "r0_H_m": None if r0 is None else r0.tolist(),
-            "v0_H_m_s": None if v0 is None else v0.tolist(),
-        }
-        if X_ref is not None:
-            overrides.update(orbit="custom", X_r_m=X_ref.tolist())
-        try:
-            seg = scenario(s, **overrides)
-        except ValueError as e:  # e.g. the servicer ended a segment inside the contact distance
-            out.completed, out.error = False, f"segment {k} at t = {t_done:.0f} s: {e}"
-            break
-        try:
-            r = _core.simulate(seg)
-        except _core.SimulationError as e:
-            r = e.partial
-            out.completed, out.error = False, f"segment {k} at t = {t_done:.0f} s: {e}"
-        first = 0 if k == 0 else 1  # the segment's first sample is the previous one's last
-        ts.append(t_done + np.asarray(r.t)[first:])
-        Ts.append(np.asarray(r.T)[first:])
-        ws.append(np.asarray(r.omega_BN_B)[first:])
-        rs.append(np.asarray(r.r_H)[first:])
-        dvs.append(dv_done + np.asarray(r.dV)[first:])
-        out.switches += int(r.stats["switches"])
-        out.min_separation_m = min(out.min_separation_m, float(r.stats["min_separation_m"]))
-        if not out.completed or len(r.t) < 2:
-            break
-        tau = float(r.t[-1])
-        X_ref = _shift_lroe(np.asarray(r.X_r, dtype=float), n, tau)  # the same orbit, next frame
-        C_BN = dcm_BN(np.asarray(r.quat_BN)[-1]) @ _dcm_NH(n * tau)
-        q, w = _quat_from_dcm(C_BN), np.asarray(r.omega_BN_B)[-1].copy()
-        r0, v0 = np.asarray(r.r_H)[-1].copy(), np.asarray(r.v_H)[-1].copy()
-        t_done += tau
-        dv_done = float(dvs[-1][-1])
-        k += 1
-        if progress is not None and progress(t_done, total_s) is False:
-            out.completed, out.error = False, f"cancelled at t = {t_done:.0f} s"
-            break
-    if not ts:
-        raise ValueError(out.error)
-    out.t, out.T = np.concatenate(ts), np.concatenate(Ts)
-    out.omega_BN_B, out.r_H, out.dV = np.concatenate(ws), np.concatenate(rs), np.concatenate(dvs)
-    out.wall_s = time.perf_counter() - t0
-    return out
 
 
 # --- The per-state bound (docs/model.md §10.7) -------------------------------------------

@@ -201,11 +201,11 @@ const std::vector<Set>& law_setters() {
   return table;
 }
 
-//! The held guidance's fields (guidance.hpp): a fourth table, after the third, so that the
+//! The re-planned guidances' fields (guidance.hpp): a fourth table, after the third, so that the
 //! committed corpus keeps decoding as before.
 const std::vector<Set>& guidance_setters() {
   static const std::vector<Set> table = {
-      [](Scenario& s, FuzzedDataProvider& p) { s.guidance = pick(p, {"orbit", "hold", "teleport"}); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.guidance = pick(p, {"orbit", "hold", "teleport", "replan"}); },
       [](Scenario& s, FuzzedDataProvider& p) { s.replan_h = value(p, -1, 300); },
       [](Scenario& s, FuzzedDataProvider& p) { s.replan_when = pick(p, {"always", "stall", "never"}); },
       [](Scenario& s, FuzzedDataProvider& p) { s.hold_distance_m = value(p, -1, 60); },

@@ -33,7 +33,7 @@ def test_dcm_and_quaternion_round_trip_match_the_engine():
     C = guidance.dcm_BN(r.quat_BN[-1])
     assert np.allclose(C.T @ inertia @ r.omega_BN_B[-1], r.H_N[-1], rtol=1e-9)
     q = np.asarray(r.quat_BN[-1]) / np.linalg.norm(r.quat_BN[-1])
-    assert np.allclose(guidance._quat_from_dcm(guidance.dcm_BN(q)), q * np.sign(q[0]), atol=1e-12)
+    assert np.allclose(touchless._core.quat_from_dcm(guidance.dcm_BN(q)), q * np.sign(q[0]), atol=1e-12)
 
 
 def test_reach_map_is_the_mean_greedy_rate_of_the_control_model():
@@ -61,32 +61,61 @@ def test_axis_authority_shows_the_minor_axis_starved():
     assert a["principal_kg_m2"][0] < a["principal_kg_m2"][1] <= a["principal_kg_m2"][2]
 
 
-def test_planned_orbit_keeps_the_approach_distance_and_has_no_drift():
-    s = touchless.scenario("fig8")
-    p = guidance.plan_orbit(s, candidates=400)
-    assert p.X_r_m[2] == 0.0
-    assert p.min_separation_m == pytest.approx(1.02 * s.keep_out_distance_m(), rel=1e-9)
+def _orbit_min_m(X, n, t0, samples=20000):
+    """[m] min |r_H| over one period from t0 of the natural orbit X (eq 12, written out here)."""
+    A1, A2, xo, yo, B1, B2 = X
+    t = t0 + np.linspace(0.0, 2 * np.pi / n, samples)
+    c, s = np.cos(n * t), np.sin(n * t)
+    r = np.stack([A1 * c - A2 * s + xo, -2 * A1 * s - 2 * A2 * c - 1.5 * n * t * xo + yo, B1 * c - B2 * s])
+    return float(np.linalg.norm(r, axis=0).min())
+
+
+def test_replanned_orbit_starts_drift_free_at_the_approach_distance():
+    """Guidance 'replan' at t = 0: the natural orbit of the largest mean reach, drift-free,
+    scaled so that it comes no closer than 1.02 x the keep-out; the run starts on it."""
+    s = touchless.scenario("fig8", hours=1, guidance="replan", replan_h=6)
     assert s.keep_out_distance_m() == pytest.approx(12.5, abs=1e-2)
-    # The engine sees the same separations over one orbit (its own check, finer sampling).
-    with pytest.warns(touchless.GeometryWarning, match="close geometry"):  # 12.75 m: within 25 % of contact
-        r = touchless.run(
-            touchless.scenario(s, orbit="custom", X_r_m=p.X_r_m.tolist(), hours=24, potentials_on=False), progress=False
-        )
-    assert r.stats["min_separation_m"] >= 0.98 * p.min_separation_m
-    with pytest.raises(ValueError, match="approach_m"):
-        guidance.plan_orbit(s, approach_m=5.0)
-
-
-def test_replanned_run_joins_its_segments_continuously():
-    s = touchless.scenario("fig8", hours=4, potentials_on=False)
-    r = guidance.replanned_run(s, replan_h=2)
+    r = touchless.run(s, progress=False)
     assert r.completed, r.error
-    assert len(r.plans) == 2
-    assert np.all(np.diff(r.t) > 0)
-    assert r.t[-1] == pytest.approx(4 * 3600)
-    # Torque-free: T is conserved across the segment boundary (the frames are carried over).
-    assert np.ptp(r.T) < 1e-9 * r.T[0]
-    assert r.dV[-1] >= r.dV[len(r.dV) // 2] >= 0
+    X = np.asarray(r.X_r)
+    n = s.mean_motion_rad_s
+    assert X[2] == 0.0  # x_off: no along-track drift
+    # The planner scales on 72 samples; the dense minimum is at most a sliver below.
+    assert _orbit_min_m(X, n, 0.0) == pytest.approx(1.02 * s.keep_out_distance_m(), rel=2e-3)
+    assert _orbit_min_m(X, n, 0.0) >= s.keep_out_distance_m()
+    assert np.allclose(r.r_H[0], [X[0] + X[2], -2 * X[1] + X[3], X[4]], atol=1e-12)  # on the orbit at t = 0
+    assert r.stats["replans"] == 1 and r.stats["impulse_dv_m_s"] == 0.0
+    # Reproducible: the planner's random stream is seeded.
+    r2 = touchless.run(s, progress=False)
+    assert np.array_equal(np.asarray(r2.X_r), X) and np.array_equal(r2.T, r.T)
+
+
+def test_replanned_orbit_impulses_are_passively_safe_and_counted():
+    """Every re-plan is one impulse onto a natural orbit through the servicer's position that
+    never enters the keep-out; its Delta-V is in dV and in stats['impulse_dv_m_s']."""
+    s = touchless.scenario("fig8", hours=18, guidance="replan", replan_h=6)
+    r = touchless.run(s, progress=False)
+    assert r.completed, r.error
+    n, keep = s.mean_motion_rad_s, s.keep_out_distance_m()
+    assert r.stats["replans"] == 3  # t = 0, 6 h, 12 h (none at the final time)
+    assert r.stats["min_separation_m"] >= keep
+    dv = np.asarray(r.dV)
+    jumps = []
+    for h in (6, 12):
+        k = int(np.searchsorted(r.t, h * 3600.0))
+        assert r.t[k] == h * 3600.0
+        # The orbit flown after the impulse, from the sample's state (the LROE of r_H, v_H at t).
+        X = np.asarray(r.X)[k]
+        assert abs(X[2]) < 1e-9 * np.linalg.norm(X)  # drift-free
+        assert _orbit_min_m(X, n, r.t[k]) >= keep
+        jumps.append(dv[k] - dv[k - 1])
+    assert sum(jumps) >= r.stats["impulse_dv_m_s"] > 0
+    assert dv[-1] >= r.stats["impulse_dv_m_s"]
+    assert np.all(np.diff(dv) >= 0)
+    with pytest.raises(ValueError, match="guidance"):
+        touchless.scenario("fig8", guidance="replan", relative_motion="fixed-inertial")
+    with pytest.raises(ValueError, match="guidance"):
+        touchless.scenario("fig8", guidance="replan-ish")
 
 
 def test_tumbles_study_end_to_end(tmp_path):
@@ -144,10 +173,6 @@ def test_held_guidance_keeps_the_keep_out_and_counts_its_thrust():
     assert r.stats["min_separation_m"] == pytest.approx(12.75, rel=1e-3)  # the slew from 17.5 m ends on the sphere
     assert r.dV[-1] > r.dV[len(r.dV) // 2] > 0
     assert r.T[-1] < r.T[0]
-    with pytest.raises(ValueError, match="transfer"):
-        guidance.replanned_run(touchless.scenario("fig8", hours=1), transfer="teleport")
-    with pytest.raises(ValueError, match="guidance='hold'"):
-        guidance.replanned_run(touchless.scenario("fig8", hours=1), transfer="hold")
     with pytest.raises(ValueError, match="replan_h"):
         touchless.scenario(s, replan_h=0.0)
 
@@ -174,8 +199,7 @@ def test_held_guidance_saves_loads_and_runs_from_a_file(tmp_path):
 def test_the_study_guidances_are_valid_settings(name):
     from touchless.studies.tumbles import GUIDANCES
 
-    fields = {k: v for k, v in GUIDANCES[name].items() if not k.startswith("segments_")}
-    touchless.scenario("fig8", **fields)  # raises ValueError if a field or value is wrong
+    touchless.scenario("fig8", **GUIDANCES[name])  # raises ValueError if a field or value is wrong
 
 
 def test_study_from_the_command_line(tmp_path):

@@ -142,9 +142,9 @@ def register(sub: Any) -> None:
     r.add_argument("--hours", type=positive_float, help="duration [h] (default: the scenario's, 240 h for presets)")
     r.add_argument("--orbit", choices=["lead-follower", "optimized"], help="reference orbit")
     r.add_argument("--control-spheres", type=int, choices=[1, 2, 3], help="spheres of the control MSM model")
-    r.add_argument("--guidance", choices=["orbit", "hold"],
-                   help="relative-position guidance: the reference orbit (the paper's) or held at the largest reach, "
-                        "re-planned every replan_h (docs/model.md §10.5)")
+    r.add_argument("--guidance", choices=["orbit", "hold", "replan"],
+                   help="relative-position guidance: the reference orbit (the paper's), held at the largest reach "
+                        "(hold) or natural orbits re-planned by impulses (replan), every replan_h (docs/model.md §10)")
     r.add_argument("--offset-mass", choices=["bus", "x-edge"], help="offset mass: bus (eq 5) or x-edge (eq 6)")
     r.add_argument("--output-dt", type=positive_float, metavar="S", help="output grid spacing [s] (default 60)")
     r.add_argument("--out", default="out", metavar="DIR", help="output directory (default: ./out)")

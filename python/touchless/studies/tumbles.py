@@ -34,9 +34,9 @@ GUIDANCES: dict[str, dict[str, Any]] = {
     "paper": {},
     "paper-hysteresis": {"switch_hysteresis": 0.05},
     "vp": {"potential_law": "momentum-energy", "law_p": 8.0, "law_energy_cap": 1.5},
-    # The re-planned orbit (touchless.guidance.replanned_run): keys starting with "segments_"
-    # are its settings, the others scenario fields.
-    "replan": {"segments_h": 6.0, "segments_when": "always", "segments_transfer": "impulse"},
+    # Natural orbits of the largest mean reach, re-targeted every 6 h by one passively safe
+    # impulse (docs/model.md §10.4): Scenario.guidance = "replan", planned by the event loop.
+    "replan": {"guidance": "replan", "replan_h": 6.0},
     # The minor-axis weighted energy law on the paper's orbit.
     "axis-law": {"potential_law": "minor-axis-energy", "law_transverse_weight": 0.1},
     # Held by thrust at the direction of the largest reach, re-chosen every 4 h ("hold") or 8 h,
@@ -216,13 +216,6 @@ def tumbles(
     settings = RunSettings(hours=hours, workers=workers, client=client, processes=processes, progress=progress)
     frames = []
     for name, overrides in chosen.items():
-        if any(k.startswith("segments_") for k in overrides):
-            df = _replanned(base_s, overrides, out / f"tumbles_{name}.parquet", samples, n, seed, hours, workers)
-            # (the table's key holds the whole scenario: another configuration never reuses a row)
-            df.insert(0, "guidance", name)
-            df["state"] = np.arange(len(df))
-            frames.append(df)
-            continue
         df = settings.sweep(
             scenario(base_s, **overrides), out=table_path, samples=samples, n=n, seed=seed, metrics=tumble_metrics
         )
@@ -309,81 +302,6 @@ def tumbles(
                 }
     paths = _figures(out, runs, list(chosen), hours, n, omega_deg_s)
     return finish(out, "tumbles", summary, paths, table_path)
-
-
-def _replanned(
-    base: Any,
-    overrides: Mapping[str, Any],
-    table: Path,
-    samples: Mapping[str, Any],
-    n: int,
-    seed: int,
-    hours: float,
-    workers: int | None,
-) -> pd.DataFrame:
-    """The re-planned guidance over the same states as the sweeps (its own resumable table)."""
-    import json
-    from concurrent.futures import ThreadPoolExecutor
-
-    import pandas as pd
-
-    from ..guidance import replanned_run
-    from ..sweep.plan import draw_samples, run_key
-
-    opts = {k[len("segments_") :]: v for k, v in overrides.items() if k.startswith("segments_")}
-    fields = {k: v for k, v in overrides.items() if not k.startswith("segments_")}
-    states = draw_samples(samples, n, seed)
-    done: dict[str, dict[str, Any]] = {}
-    if table.exists():
-        done = {str(r["key"]): r for r in pd.read_parquet(table).to_dict("records")}
-
-    def one(st: Mapping[str, Any]) -> dict[str, Any]:
-        s = scenario(base, hours=hours, **fields, **st)
-        key = run_key({**s.to_dict(), "segments": opts})
-        if key in done:
-            return done[key]
-        row: dict[str, Any] = {"key": key, "status": "ok", "error": ""}
-        for i, x in enumerate(st["quat0_BN"]):
-            row[f"quat0_BN_{i}"] = x
-        for c, x in zip("xyz", st["omega0_BN_B_rad_s"], strict=True):
-            row[f"omega0_BN_B_rad_s_{c}"] = x
-        r = replanned_run(
-            s,
-            replan_h=float(opts.get("h", 24.0)),
-            segment_h=float(opts.get("h", 24.0)),
-            approach_m=opts.get("approach_m"),
-            when=str(opts.get("when", "always")),
-            transfer=str(opts.get("transfer", "impulse")),
-            stall_ratio=float(opts.get("stall_ratio", 1.1)),
-        )
-        if not r.completed:
-            row["status"], row["error"] = "failed", r.error
-        row.update(tumble_metrics(r))  # type: ignore[arg-type]
-        row["plans"] = json.dumps([p.X_r_m.tolist() for p in r.plans])
-        return row
-
-    import warnings
-
-    import threading
-
-    rows: list[dict[str, Any] | None] = [None] * len(states)
-    lock = threading.Lock()
-
-    def save() -> None:  # every finished run, so that a long study resumes where it stopped
-        done_rows = [r for r in rows if r is not None]
-        atomic_write(table, lambda tmp: pd.DataFrame(done_rows).to_parquet(tmp))
-
-    def task(i: int) -> None:
-        row = one(states[i])
-        with lock:
-            rows[i] = row
-            save()
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # close-geometry warnings: the planner keeps keep_out_m
-        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as ex:
-            list(ex.map(task, range(len(states))))
-    return pd.DataFrame(rows)
 
 
 def _figures(
