@@ -80,23 +80,97 @@ class Simulator final : public Callbacks {
     return model_.switch_margin(t, y);
   }
 
+  //! The event loop: from t = 0 to the horizon, integrating to the next output time or event
+  //! (a dwell end, a control sample, an averaged window's end, a re-plan) or switching root,
+  //! handling it, and recording on the output grid. A failure keeps the samples so far.
   Result run(const ProgressFn& progress) {
-    const auto wall0 = Clock::now();
-    wall0_ = wall0;
-    const double tf = s_.hours * 3600.0;
-    const long n_out = static_cast<long>(std::floor(tf / s_.output_dt_s + 1e-9)) + 1;
-    const bool end_on_grid = std::abs((n_out - 1) * s_.output_dt_s - tf) < 1e-9 * tf;
-    const long n_samples = end_on_grid ? n_out : n_out + 1;
+    wall0_ = Clock::now();
+    loop_ = Loop{};
+    loop_.tf = s_.hours * 3600.0;
+    const long n_out = static_cast<long>(std::floor(loop_.tf / s_.output_dt_s + 1e-9)) + 1;
+    const bool end_on_grid = std::abs((n_out - 1) * s_.output_dt_s - loop_.tf) < 1e-9 * loop_.tf;
+    loop_.n_samples = end_on_grid ? n_out : n_out + 1;
     Result res;
     res.scenario = s_;
     res.X_r_m = X_r_;
-    allocate(res, n_samples);
+    allocate(res, loop_.n_samples);
+    State y = start(res);
+    // Scenario::integrator: Lawson-DP5, or CVODE with ERK restarts (integrator.hpp).
+    integ_ = make_integrator(s_, this, y, loop_.continuous);
+    Loop& L = loop_;
+    record(res, L.k++, 0.0, y);
+    L.next_sample = L.sampled ? s_.control_period_s : kInf;
+    L.next_replan = planner_ && s_.replan_h * 3600.0 < L.tf * (1 - 1e-12) ? s_.replan_h * 3600.0 : kInf;
+    L.last_progress = Clock::now();
+    // Any error of the model inside the loop (the switching function's MSM evaluation at a
+    // dwell end or a sample, outside the integrator's own guard) ends the run as a failure
+    // with the samples computed so far, not as a bare exception.
+    try {
+      while (L.k < L.n_samples) {
+        // The wall budget also between output samples: a loop of events that do not advance
+        // time (found by fuzz_simulate) must not outlive it.
+        if ((++L.iterations & 1023) == 0) check_wall(res);
+        const double tout = std::min(double(L.k) * s_.output_dt_s, L.tf);
+        // An averaged charging window ends at the dwell end or the next sample (the same instant),
+        // or, for the one opened at t = 0, at its own end.
+        const double t_event = std::min({in_dwell_ ? L.dwell_end : L.next_sample, window_end_, L.next_replan});
+        // Events and output times closer than eps are one instant: asking the integrator for
+        // a time a few ulps past where it stopped fails (CV_TOO_CLOSE).
+        const double eps = 1e-9 * std::max(1.0, std::abs(tout));
+        const bool event_first = t_event <= tout + eps;
+        const Advance a = advance(res, y, event_first ? t_event : tout, event_first && t_event <= L.t + eps, t_event);
+        if (a == Advance::Root) {
+          switch_now(res, L.t, y);
+          continue;
+        }
+        if (L.t >= tout - eps) {
+          record(res, L.k++, tout, y);
+          if (!in_dwell_ && a == Advance::Reached && integ_->quiet_point(L.t, y)) ++res.stats.handovers;
+          // The exit of a detumble phase: checked on the output grid, so t(exit) is a sample time.
+          if (s_.stop_T_ratio > 0 && res.T_J[L.k - 1] <= s_.stop_T_ratio * res.T_J[0]) {
+            res.stats.exit = "T-ratio";
+            break;
+          }
+        }
+        if (event_first && L.t >= t_event - eps) on_events(res, y, eps);
+        // Budgets and progress, checked on the output grid.
+        if ((a == Advance::Reached || L.k == L.n_samples) && !budgets(res, progress)) return res;
+      }
+    } catch (const SimulationError&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail(res, "at t = " + detail::to_str(L.t) + " s: " + e.what());
+    }
+    finish(res, L.k, *integ_, wall0_);
+    res.completed = true;
+    return res;
+  }
 
+ private:
+  //! The loop's clock, its pending events and its sample counter (run()).
+  struct Loop {
+    double t = 0, tf = 0;                  // [s] now, the horizon
+    double next_sample = kInf;             // [s] the next control sample (timing "sampled")
+    double dwell_end = -1;                 // [s] the end of the current dwell
+    double next_replan = kInf;             // [s] the next re-plan (guidances "hold", "replan")
+    long k = 0, n_samples = 0, iterations = 0;
+    bool continuous = false, sampled = false;
+    Clock::time_point last_progress;
+  };
+
+  //! t = 0: the first plan, the readings, the law's start and first sign, the charging from
+  //! uncharged craft. A failure here ends the run with an empty partial result.
+  State start(Result& res) {
     // Guidance "replan" with the servicer not yet placed: the first natural orbit is planned
     // on the initial spin state and the run starts on it.
     if (orbit_planner_ && !s_.r0_H_m && (s_.replan_when == "always" || planner_->stalled(s_.omega0_BN_B_rad_s)))
       first_orbit(res);
     State y = initial_state();
+    auto fail0 = [&](const std::string& why) {
+      truncate(res, 0);
+      res.error = why;
+      throw SimulationError(why, std::move(res));
+    };
     try {
       if (model_.sensing_on()) {
         readings_ = ReadingErrors(s_);
@@ -108,16 +182,12 @@ class Simulator final : public Callbacks {
     } catch (const std::exception& e) {
       // The first evaluation of the control model (found by fuzz_simulate: a reference orbit
       // 1e308 m away overflowed the MSM here and the NumericalError escaped the run).
-      truncate(res, 0);
-      // The message is copied first: the Result argument is moved before the base is built.
-      const std::string why = std::string("at t = 0: ") + e.what();
-      res.error = why;
-      throw SimulationError(why, std::move(res));
+      fail0(std::string("at t = 0: ") + e.what());
     }
-    const bool continuous = s_.timing == ControlTiming::Continuous && s_.potentials_on;
-    const bool sampled = s_.timing == ControlTiming::Sampled && s_.potentials_on;
+    loop_.continuous = s_.timing == ControlTiming::Continuous && s_.potentials_on;
+    loop_.sampled = s_.timing == ControlTiming::Sampled && s_.potentials_on;
     // Charging horizon: the dwell (continuous) or the control period (sampled).
-    horizon_s_ = continuous ? s_.dwell_s : s_.control_period_s;
+    horizon_s_ = loop_.continuous ? s_.dwell_s : s_.control_period_s;
     if (charging_) {
       transitions_.clear();
       try {
@@ -125,177 +195,142 @@ class Simulator final : public Callbacks {
       } catch (const std::exception& e) {
         // No sample yet: the partial result is empty (found by fuzz_simulate: it kept the
         // allocated, unwritten arrays).
-        truncate(res, 0);
-        const std::string why = std::string("charging at t = 0: ") + e.what();
-        res.error = why;
-        throw SimulationError(why, std::move(res));
+        fail0(std::string("charging at t = 0: ") + e.what());
       }
     }
-
-    // Scenario::integrator: Lawson-DP5, or CVODE with ERK restarts (integrator.hpp).
-    const std::unique_ptr<Integrator> integ_owner = make_integrator(s_, this, y, continuous);
-    Integrator& integ = *integ_owner;
-
-    long k = 0;
-    record(res, k++, 0.0, y);
-    double t = 0.0;
-    double next_sample = sampled ? s_.control_period_s : std::numeric_limits<double>::infinity();
-    double dwell_end = -1.0;
-    double next_replan = planner_ && s_.replan_h * 3600.0 < tf * (1 - 1e-12) ? s_.replan_h * 3600.0 : kInf;
-    auto last_progress = Clock::now();
-    auto fail = [&](const std::string& why) {
-      finish(res, k, integ, wall0);
-      res.error = why;
-      throw SimulationError(why, std::move(res));
-    };
-    auto switch_now = [&](double ts, State& ys) {
-      integ.exact_state(ts, ys);  // with the sign still held: ys may be dense output
-      note_separation(res, ys);
-      model_.sign = -model_.sign;
-      ++res.stats.switches;
-      if (charging_) {
-        try {
-          propagate_charging(ts, ys, model_.achieved.at(ts), res);
-        } catch (const std::exception& e) {
-          fail("charging at t = " + detail::to_str(ts) + " s: " + e.what());
-        }
-      }
-      if (model_.sensing_on()) model_.sensing_error = readings_.read(ts);  // a new reading per decision
-      const auto r0 = Clock::now();
-      integ.restart(ts, ys);
-      // The transition's settling time (or the loop's time constant if it does not settle):
-      // a step kept from before the switch would be rejected again and again across it
-      // (measured: ~10 error-test failures per switch, and a 2e-6 relative error in T(24 h)).
-      if (charging_ && !averaged_)
-        integ.limit_next_step(transitions_.back() > 0 ? transitions_.back() : s_.charging_tau_s);
-      res.stats.restart_wall_s += seconds_since(r0);
-      ++res.stats.restarts;
-      if (continuous) {
-        in_dwell_ = true;
-        dwell_end = ts + s_.dwell_s;
-      }
-    };
-
-    long iterations = 0;
-    // Any error of the model inside the loop (the switching function's MSM evaluation at a
-    // dwell end or a sample, outside the integrator's own guard) ends the run as a failure
-    // with the samples computed so far, not as a bare exception.
-    try {
-    while (k < n_samples) {
-      // The wall budget also between output samples: a loop of events that do not advance
-      // time (found by fuzz_simulate) must not outlive it.
-      if ((++iterations & 1023) == 0 && s_.max_wall_s > 0 && seconds_since(wall0) > s_.max_wall_s)
-        fail("wall-time budget exceeded at t = " + detail::to_str(t) + " s: " + detail::to_str(seconds_since(wall0)) +
-             " s > max_wall_s = " + detail::to_str(s_.max_wall_s));
-      const double tout = std::min(double(k) * s_.output_dt_s, tf);
-      // An averaged charging window ends at the dwell end or the next sample (the same instant),
-      // or, for the one opened at t = 0, at its own end.
-      const double t_event = std::min({in_dwell_ ? dwell_end : next_sample, window_end_, next_replan});
-      // Events and output times closer than eps are one instant: asking the integrator for
-      // a time a few ulps past where it stopped fails (CV_TOO_CLOSE).
-      const double eps = 1e-9 * std::max(1.0, std::abs(tout));
-      const bool event_first = t_event <= tout + eps;
-      integ.set_event_time(t_event);
-      int flag = 0;
-      double t_ret = t;
-      Advance a;
-      if (event_first && t_event <= t + eps) {
-        a = Advance::Stopped;  // already at the event
-      } else {
-        try {
-          a = integ.advance(event_first ? t_event : tout, y, t_ret, flag);
-        } catch (...) {
-          a = Advance::Failed;
-        }
-      }
-      if (a == Advance::Failed) {
-        std::string why;
-        if (error) {
-          try {
-            std::rethrow_exception(error);
-          } catch (const std::exception& e) {
-            why = e.what();
-          }
-          error = nullptr;
-        }
-        fail("integration failed at t = " + detail::to_str(t_ret) + " s (" + detail::to_str(t_ret / 3600.0) +
-             " h): " + integ.failure(flag, why));
-      }
-      t = t_ret;
-      if (a == Advance::Root) {
-        switch_now(t, y);
-        continue;
-      }
-      if (t >= tout - eps) {
-        record(res, k++, tout, y);
-        if (!in_dwell_ && a == Advance::Reached && integ.quiet_point(t, y)) ++res.stats.handovers;
-        // The exit of a detumble phase: checked on the output grid, so t(exit) is a sample time.
-        if (s_.stop_T_ratio > 0 && res.T_J[k - 1] <= s_.stop_T_ratio * res.T_J[0]) {
-          res.stats.exit = "T-ratio";
-          break;
-        }
-      }
-      if (event_first && t >= t_event - eps) {
-        // Closing an averaged window changes the right-hand side from the mean to the held
-        // potentials: a restart, unless a switch below restarts anyway.
-        const bool window_closed = averaged_ && t >= window_end_ - eps;
-        const long restarts0 = res.stats.restarts;
-        if (window_closed) model_.achieved.window_open = false, window_end_ = kInf;
-        if (in_dwell_ && t >= dwell_end - eps) {
-          in_dwell_ = false;
-          if (model_.decided_sign(t, y) != model_.sign) {
-            ++res.stats.dwell_holds;
-            switch_now(t, y);
-          }
-        } else if (sampled && t >= next_sample - eps) {
-          next_sample += s_.control_period_s;
-          if (model_.decided_sign(t, y) != model_.sign) switch_now(t, y);
-        }
-        // Guidance "hold": a re-plan changes the reference (and so the right-hand side).
-        const bool replanned = t >= next_replan - eps && replan(t, y, res);
-        if (t >= next_replan - eps) {
-          next_replan += s_.replan_h * 3600.0;
-          if (next_replan >= tf * (1 - 1e-12)) next_replan = kInf;  // none at the final time
-        }
-        if ((window_closed || replanned) && res.stats.restarts == restarts0) {
-          const auto r0 = Clock::now();
-          integ.restart(t, y);
-          res.stats.restart_wall_s += seconds_since(r0);
-          ++res.stats.restarts;
-          if (window_closed) ++res.stats.charging_window_restarts;
-        }
-      }
-      // Budgets and progress, checked on the output grid.
-      if (a == Advance::Reached || k == n_samples) {
-        if (s_.max_steps > 0) {
-          const long steps = integ.steps();
-          if (steps > s_.max_steps)
-            fail("step budget exceeded at t = " + detail::to_str(t) + " s: " + std::to_string(steps) +
-                 " steps > max_steps = " + std::to_string(s_.max_steps));
-        }
-        if (s_.max_wall_s > 0 && seconds_since(wall0) > s_.max_wall_s)
-          fail("wall-time budget exceeded at t = " + detail::to_str(t) + " s: " +
-               detail::to_str(seconds_since(wall0)) + " s > max_wall_s = " + detail::to_str(s_.max_wall_s));
-        if (progress && (seconds_since(last_progress) > 0.1 || k == n_samples)) {
-          last_progress = Clock::now();
-          if (!progress(t, tf)) {
-            finish(res, k, integ, wall0);
-            res.error = "cancelled at t = " + detail::to_str(t) + " s";
-            return res;
-          }
-        }
-      }
-    }
-    } catch (const SimulationError&) {
-      throw;
-    } catch (const std::exception& e) {
-      fail("at t = " + detail::to_str(t) + " s: " + e.what());
-    }
-    finish(res, k, integ, wall0);
-    res.completed = true;
-    return res;
+    return y;
   }
 
+  //! Ends the run as a failure that keeps the samples so far.
+  [[noreturn]] void fail(Result& res, const std::string& why) {
+    finish(res, loop_.k, *integ_, wall0_);
+    res.error = why;
+    throw SimulationError(why, std::move(res));
+  }
+
+  void check_wall(Result& res) {
+    if (s_.max_wall_s > 0 && seconds_since(wall0_) > s_.max_wall_s)
+      fail(res, "wall-time budget exceeded at t = " + detail::to_str(loop_.t) + " s: " +
+                    detail::to_str(seconds_since(wall0_)) + " s > max_wall_s = " + detail::to_str(s_.max_wall_s));
+  }
+
+  //! Integrates to `to` (an output time, or the pending event at t_event); at_event: already
+  //! there. Sets loop_.t; a failure ends the run.
+  Advance advance(Result& res, State& y, double to, bool at_event, double t_event) {
+    integ_->set_event_time(t_event);
+    int flag = 0;
+    double t_ret = loop_.t;
+    Advance a = Advance::Stopped;  // at_event: already at the event
+    if (!at_event) {
+      try {
+        a = integ_->advance(to, y, t_ret, flag);
+      } catch (...) {
+        a = Advance::Failed;
+      }
+    }
+    if (a == Advance::Failed) {
+      std::string why;
+      if (error) {
+        try {
+          std::rethrow_exception(error);
+        } catch (const std::exception& e) {
+          why = e.what();
+        }
+        error = nullptr;
+      }
+      fail(res, "integration failed at t = " + detail::to_str(t_ret) + " s (" + detail::to_str(t_ret / 3600.0) +
+                    " h): " + integ_->failure(flag, why));
+    }
+    loop_.t = t_ret;
+    return a;
+  }
+
+  //! The servicer's sign changes at ts (a root, a dwell end or a control sample).
+  void switch_now(Result& res, double ts, State& ys) {
+    integ_->exact_state(ts, ys);  // with the sign still held: ys may be dense output
+    note_separation(res, ys);
+    model_.sign = -model_.sign;
+    ++res.stats.switches;
+    if (charging_) {
+      try {
+        propagate_charging(ts, ys, model_.achieved.at(ts), res);
+      } catch (const std::exception& e) {
+        fail(res, "charging at t = " + detail::to_str(ts) + " s: " + e.what());
+      }
+    }
+    if (model_.sensing_on()) model_.sensing_error = readings_.read(ts);  // a new reading per decision
+    const auto r0 = Clock::now();
+    integ_->restart(ts, ys);
+    // The transition's settling time (or the loop's time constant if it does not settle):
+    // a step kept from before the switch would be rejected again and again across it
+    // (measured: ~10 error-test failures per switch, and a 2e-6 relative error in T(24 h)).
+    if (charging_ && !averaged_)
+      integ_->limit_next_step(transitions_.back() > 0 ? transitions_.back() : s_.charging_tau_s);
+    res.stats.restart_wall_s += seconds_since(r0);
+    ++res.stats.restarts;
+    if (loop_.continuous) {
+      in_dwell_ = true;
+      loop_.dwell_end = ts + s_.dwell_s;
+    }
+  }
+
+  //! The events due at loop_.t: an averaged window's end, a dwell end or a control sample (a
+  //! deferred or sampled switch), a re-plan; one restart if the right-hand side changed.
+  void on_events(Result& res, State& y, double eps) {
+    Loop& L = loop_;
+    // Closing an averaged window changes the right-hand side from the mean to the held
+    // potentials: a restart, unless a switch below restarts anyway.
+    const bool window_closed = averaged_ && L.t >= window_end_ - eps;
+    const long restarts0 = res.stats.restarts;
+    if (window_closed) model_.achieved.window_open = false, window_end_ = kInf;
+    if (in_dwell_ && L.t >= L.dwell_end - eps) {
+      in_dwell_ = false;
+      if (model_.decided_sign(L.t, y) != model_.sign) {
+        ++res.stats.dwell_holds;
+        switch_now(res, L.t, y);
+      }
+    } else if (L.sampled && L.t >= L.next_sample - eps) {
+      L.next_sample += s_.control_period_s;
+      if (model_.decided_sign(L.t, y) != model_.sign) switch_now(res, L.t, y);
+    }
+    // A re-plan changes the reference (and so the right-hand side).
+    const bool replanned = L.t >= L.next_replan - eps && replan(L.t, y, res);
+    if (L.t >= L.next_replan - eps) {
+      L.next_replan += s_.replan_h * 3600.0;
+      if (L.next_replan >= L.tf * (1 - 1e-12)) L.next_replan = kInf;  // none at the final time
+    }
+    if ((window_closed || replanned) && res.stats.restarts == restarts0) {
+      const auto r0 = Clock::now();
+      integ_->restart(L.t, y);
+      res.stats.restart_wall_s += seconds_since(r0);
+      ++res.stats.restarts;
+      if (window_closed) ++res.stats.charging_window_restarts;
+    }
+  }
+
+  //! The step and wall budgets and the progress callback, on the output grid; false: cancelled
+  //! (the result keeps its samples).
+  bool budgets(Result& res, const ProgressFn& progress) {
+    Loop& L = loop_;
+    if (s_.max_steps > 0) {
+      const long steps = integ_->steps();
+      if (steps > s_.max_steps)
+        fail(res, "step budget exceeded at t = " + detail::to_str(L.t) + " s: " + std::to_string(steps) +
+                      " steps > max_steps = " + std::to_string(s_.max_steps));
+    }
+    check_wall(res);
+    if (progress && (seconds_since(L.last_progress) > 0.1 || L.k == L.n_samples)) {
+      L.last_progress = Clock::now();
+      if (!progress(L.t, L.tf)) {
+        finish(res, L.k, *integ_, wall0_);
+        res.error = "cancelled at t = " + detail::to_str(L.t) + " s";
+        return false;
+      }
+    }
+    return true;
+  }
+
+ public:
   //! Guidance "hold" at (t, y): plans on the current spin state and slews from the current
   //! position to the new hold point; with replan_when "stall" only once the spin is stalled.
   //! False when it left the reference as it was.
@@ -613,6 +648,8 @@ class Simulator final : public Callbacks {
   Scenario s_;
   Vector6d X_r_;
   DetumbleModel<Truth, Control> model_;
+  Loop loop_;
+  std::unique_ptr<Integrator> integ_;
   bool in_dwell_ = false;
   ReadingErrors readings_;
   std::optional<HoldPlanner> planner_;         // guidances "hold" and "replan" (its stall test)
