@@ -140,6 +140,10 @@ void validate(const Scenario& s) {
   if (!(s.hold_slew_h > 0 && s.hold_slew_h <= 1000)) fail("hold_slew_h", s.hold_slew_h, "must be in (0, 1000] h");
   if (!(s.hold_bandwidth_n >= 1 && s.hold_bandwidth_n <= 1000))
     fail("hold_bandwidth_n", s.hold_bandwidth_n, "must be in [1, 1000]");
+  if (!(s.hold_barrier_n == 0 || (s.hold_barrier_n >= 10 && s.hold_barrier_n <= 1e4)))
+    fail("hold_barrier_n", s.hold_barrier_n, "must be 0 (off) or in [10, 1e4]");
+  if (!(s.hold_barrier_band_m > 0 && s.hold_barrier_band_m <= 100))
+    fail("hold_barrier_band_m", s.hold_barrier_band_m, "must be in (0, 100] m");
   if (s.guidance != "orbit" && s.guidance != "hold" && s.guidance != "replan")
     throw InvalidInput("guidance", s.guidance, "must be 'orbit', 'hold' or 'replan'");
   if (!(s.replan_h > 0 && s.replan_h <= 1e4)) fail("replan_h", s.replan_h, "must be in (0, 1e4] h");

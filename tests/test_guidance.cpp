@@ -274,3 +274,57 @@ TEST_CASE("Guidance replan: the run starts on the planned orbit, each impulse in
   bad.relative_motion = RelativeMotion::FixedInertial;
   CHECK_THROWS_WITH(validate(bad), Contains("guidance") && Contains("relative_motion"));
 }
+
+TEST_CASE("The hold's keep-out barrier: the analytic equilibrium inside its band, and the keep-out kept under "
+          "force-model error",
+          "[guidance][simulator]") {
+  // No electrostatics, a fixed hold point 0.1 m inside the band: the servicer settles where
+  // the PD's pull in and the barrier's push out balance, d* = (kp d_ref + kb d_b) / (kp + kb)
+  // (the CW terms differ by 3 n^2 / kp ~ 3e-4 relative between the two ends: negligible here).
+  Scenario s = preset("fig8");
+  s.potentials_on = false;
+  s.hours = 12;
+  s.output_dt_s = 600;
+  const double keep = keep_out_distance_m(s), d_b = keep + s.hold_barrier_band_m, d_ref = d_b - 0.1;
+  s.hold_N_m = Eigen::Vector3d(0, d_ref, 0);
+  s.r0_H_m = *s.hold_N_m;  // H = N at t = 0: start at the hold point
+  s.v0_H_m_s = Eigen::Vector3d(-s.mean_motion_rad_s * d_ref, 0, 0);  // at rest in N
+  const double kp = std::pow(s.hold_bandwidth_n * s.mean_motion_rad_s, 2);
+  const double kb = std::pow(s.hold_barrier_n * s.mean_motion_rad_s, 2);
+  const double d_star = (kp * d_ref + kb * d_b) / (kp + kb);
+  const Result on = simulate(s);
+  REQUIRE(on.completed);
+  for (Eigen::Index k = on.size() / 2; k < on.size(); ++k)
+    CHECK(on.r_H_m.row(k).norm() == Approx(d_star).margin(2e-5));
+  s.hold_barrier_n = 0;  // off: the hold point itself
+  const Result off = simulate(s);
+  for (Eigen::Index k = off.size() / 2; k < off.size(); ++k)
+    CHECK(off.r_H_m.row(k).norm() == Approx(d_ref).margin(2e-5));
+
+  // The held guidance at the keep-out itself with a 1-sphere control model (its force error
+  // pushes the servicer in): through the keep-out without the barrier, outside it with.
+  Scenario g = preset("fig8");
+  g.hours = 12;
+  g.output_dt_s = 60;
+  g.guidance = "hold";
+  g.potential_law = "minor-axis-energy";
+  g.law_transverse_weight = 0.1;
+  g.hold_slew_h = 3;
+  g.control_spheres = 1;
+  g.hold_distance_m = keep_out_distance_m(g);
+  const Result kept = simulate(g);
+  REQUIRE(kept.completed);
+  CHECK(kept.stats.min_separation_m >= keep_out_distance_m(g));
+  g.hold_barrier_n = 0;
+  const Result through = simulate(g);
+  CHECK(through.stats.min_separation_m < keep_out_distance_m(g));
+
+  Scenario bad = preset("fig8");
+  bad.hold_barrier_n = 5;
+  CHECK_THROWS_WITH(validate(bad), Contains("hold_barrier_n"));
+  bad.hold_barrier_n = std::nan("");
+  CHECK_THROWS_WITH(validate(bad), Contains("hold_barrier_n"));
+  bad = preset("fig8");
+  bad.hold_barrier_band_m = 0;
+  CHECK_THROWS_WITH(validate(bad), Contains("hold_barrier_band_m"));
+}

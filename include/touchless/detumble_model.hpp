@@ -218,6 +218,23 @@ class DetumbleModel {
     hold_T_s_ = s_.hold_slew_h * 3600.0;
     const double wc = s_.hold_bandwidth_n * n_;
     hold_kp_ = wc * wc, hold_kd_ = 2.0 * wc;
+    const double wb = s_.hold_barrier_n * n_;
+    barrier_k_ = wb * wb, barrier_c_ = 2.0 * wb;
+  }
+  //! The keep-out distance [m] the hold's barrier keeps (geometry.hpp keep_out_distance_m; the
+  //! event loop sets it; unset, the barrier is off).
+  void set_keep_out_m(double keep_out_m) { barrier_d_m_ = keep_out_m + s_.hold_barrier_band_m; }
+  //! [m/s^2] The keep-out barrier of the hold feedback at (r, v) [m, m/s] in H: zero outside the
+  //! band; inside, k (d_b - |r|) outward plus a damping c |r_dot| outward while approaching. A
+  //! force-model error Delta-a that pushes the held servicer in then stops within about
+  //! Delta-a / k of d_b (k = (hold_barrier_n n)^2: 2 mm for the 1.5e-5 m/s^2 that carried it
+  //! 0.3 m in under the PD alone).
+  Eigen::Vector3d keep_out_barrier(const Eigen::Vector3d& r, const Eigen::Vector3d& v) const {
+    const double d = r.norm(), pen = barrier_d_m_ - d;
+    if (!(pen > 0) || !(d > 0)) return Eigen::Vector3d::Zero();
+    const Eigen::Vector3d u = r / d;
+    const double d_dot = u.dot(v);
+    return (barrier_k_ * pen - (d_dot < 0 ? barrier_c_ * d_dot : 0.0)) * u;
   }
   //! Flies the natural orbit X [m] (LROE, eq 12) from now on (guidance "replan"). The
   //! right-hand side changes: the event loop restarts the integrator after it.
@@ -425,6 +442,7 @@ class DetumbleModel {
       Eigen::Vector3d rr, vr, ar;
       hold_reference(t, rr, vr, ar);
       u_fb = ar - cw_acceleration(n_, rr, vr) - hold_kp_ * (r - rr) - hold_kd_ * (v - vr);
+      if (barrier_k_ > 0) u_fb += keep_out_barrier(r, v);
     } else if (s_.orbit_control) {
       u_fb = lroe_feedback(rv_to_lroe(r, v, n_, nt.c, nt.s, t), X_r_, n_, nt.c, nt.s, t, K_);
     }
@@ -520,6 +538,8 @@ class DetumbleModel {
   bool hold_ = false;  // Scenario::hold_N_m, or guidance "hold" once planned
   Eigen::Vector3d hold_p0_N_ = Eigen::Vector3d::Zero(), hold_p1_N_ = Eigen::Vector3d::Zero();
   double hold_t0_s_ = 0, hold_T_s_ = 1.0, hold_kp_ = 0, hold_kd_ = 0;
+  double barrier_k_ = 0, barrier_c_ = 0;  // the keep-out barrier's gains (set_hold)
+  double barrier_d_m_ = std::numeric_limits<double>::quiet_NaN();  // [m] its band's edge (set_keep_out_m)
   ScenarioLaw law_;
   Eigen::Vector3d principal_ = Eigen::Vector3d::Zero();
   double T0_J_ = 0;

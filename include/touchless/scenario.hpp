@@ -137,6 +137,12 @@ struct Scenario {
   std::optional<Eigen::Vector3d> hold_N_m;
   double hold_slew_h = 6.0;       //!< [h] duration of the slew to the hold point
   double hold_bandwidth_n = 100.0;  //!< closed-loop natural frequency of the hold feedback [multiples of n]
+  //! The keep-out barrier of the hold feedback (docs/model.md §10.5): within hold_barrier_band_m
+  //! of the keep-out an outward push of natural frequency hold_barrier_n x n (critically damped
+  //! against approach), so that a force-model error cannot carry the held servicer through the
+  //! keep-out; 0: off.
+  double hold_barrier_n = 1000.0;
+  double hold_barrier_band_m = 0.2;  //!< [m] the barrier acts where |r| < keep-out + this
   //! "orbit" (DEFAULT): the reference orbit X_r flown by the LROE feedback, or the fixed hold_N_m;
   //! "hold": held by thrust at the reach map's maximum at hold_distance_m, re-planned by the
   //! event loop at t = 0 and every replan_h on the current state (guidance.hpp, docs/model.md §10.5);
@@ -291,6 +297,10 @@ void visit_members(FieldTag<Scenario>, V&& v) {
     "the great circle, distance linear) and is held there by thrust (PD feedback with the reference\n"
     "acceleration fed forward, Delta-V counted); None: the reference orbit X_r (docs/model.md §10.5)");
   v("hold_slew_h", &S::hold_slew_h, "[h] duration of the slew to hold_N_m, in (0, 1000]");
+  v("hold_barrier_n", &S::hold_barrier_n,
+    "natural frequency of the hold's keep-out barrier in multiples of n, 0 (off) or in [10, 1e4]; it pushes out\n"
+    "(critically damped against approach) where |r| < keep-out + hold_barrier_band_m");
+  v("hold_barrier_band_m", &S::hold_barrier_band_m, "[m] width of the keep-out barrier's band, in (0, 100]");
   v("hold_bandwidth_n", &S::hold_bandwidth_n,
     "natural frequency of the hold feedback in multiples of the mean motion n (critically damped), in [1, 1000]");
   v("guidance", &S::guidance,

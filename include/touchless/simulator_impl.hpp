@@ -38,6 +38,7 @@ class Simulator final : public Callbacks {
  public:
   Simulator(const Scenario& s, const Vector6d& X_r, Truth truth, Control control, const MassProperties& mp)
       : s_(s), X_r_(X_r), model_(s_, mp, std::move(truth), std::move(control), X_r) {
+    model_.set_keep_out_m(keep_out_distance_m(s_));
     charging_ = s_.charging && s_.potentials_on;
     averaged_ = charging_ && s_.charging_transitions == "averaged";
     if (charging_) setup_charging();

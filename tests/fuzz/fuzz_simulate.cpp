@@ -211,6 +211,8 @@ const std::vector<Set>& guidance_setters() {
       [](Scenario& s, FuzzedDataProvider& p) { s.hold_distance_m = value(p, -1, 60); },
       [](Scenario& s, FuzzedDataProvider& p) { s.hold_directions = p.ConsumeIntegralInRange<int>(-2, 30000); },
       [](Scenario& s, FuzzedDataProvider& p) { s.hold_stall_ratio = value(p, 0, 2000); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.hold_barrier_n = value(p, -1, 2e4); },
+      [](Scenario& s, FuzzedDataProvider& p) { s.hold_barrier_band_m = value(p, -1, 200); },
   };
   return table;
 }

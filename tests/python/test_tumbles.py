@@ -297,3 +297,11 @@ def test_torque_authority_bounds_the_torque_beyond_the_keep_out():
         guidance.detumble_time_bound_h(s, w, 0.0)
     with pytest.raises(ValueError, match="servicer_spheres"):
         guidance.torque_authority(touchless.scenario("fig8", servicer_spheres=32))
+
+
+def test_hold_barrier_fields_are_refused_out_of_range():
+    with pytest.raises(ValueError, match="hold_barrier_n"):
+        touchless.scenario("fig8", hold_barrier_n=5.0)
+    with pytest.raises(ValueError, match="hold_barrier_band_m"):
+        touchless.scenario("fig8", hold_barrier_band_m=-1.0)
+    assert touchless.scenario("fig8").hold_barrier_n == 1000.0  # on by default
