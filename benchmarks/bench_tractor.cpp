@@ -54,7 +54,7 @@ TugSettings reorbit_300km() {
   TugSettings s;
   s.delta_a_target_m = 300e3;
   s.days = 200;
-  s.output_step_s = 3600;
+  s.output_dt_s = 3600;
   return s;
 }
 void BM_Reorbit300km(benchmark::State& st) { run(st, reorbit_300km()); }
@@ -85,7 +85,7 @@ void BM_Fig8RemovalMission(benchmark::State& st) {
   s.omega0_B_deg_s = Vector3d(0.9, 1.7, -0.6);
   s.rho0_H_m = Vector3d(0, -15, 0);
   s.isp_s = 3000;
-  s.output_step_s = 3600;
+  s.output_dt_s = 3600;
   Scenario d = preset("fig8");
   d.guidance = "hold";
   d.hold_slew_h = 3.0;

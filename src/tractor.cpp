@@ -232,13 +232,13 @@ void validate_impl(const TugSettings& s, bool require_tug) {
   within("emitter_current_max_A", s.emitter_current_max_A, 0, 10);
   require_positive("days", s.days);
   within("days", s.days, 0, 1e5);
-  if (!(s.output_step_s > 0) || !(s.days * 86400.0 / s.output_step_s <= 1e7))
-    fail("output_step_s", s.output_step_s, "gives more than 1e7 samples over the horizon (days = " + detail::to_str(s.days) + ")");
+  if (!(s.output_dt_s > 0) || !(s.days * 86400.0 / s.output_dt_s <= 1e7))
+    fail("output_dt_s", s.output_dt_s, "gives more than 1e7 samples over the horizon (days = " + detail::to_str(s.days) + ")");
   // A target below the resolution of the root functions is refused: found by fuzz_tractor,
   // delta_a_target_m = 4.9e-324 (subnormal) hung CVODE's root finder inside one CVode call.
   if (!(s.delta_a_target_m == 0 || (s.delta_a_target_m >= 1e-3 && std::isfinite(s.delta_a_target_m))))
     fail("delta_a_target_m", s.delta_a_target_m, "must be 0 (none) or finite and >= 1e-3 m");
-  require_positive("output_step_s", s.output_step_s);
+  require_positive("output_dt_s", s.output_dt_s);
   if (!(s.rtol >= 1e-14 && s.rtol <= 1e-3)) fail("rtol", s.rtol, "must be in [1e-14, 1e-3]");
   if (!(s.max_step_s >= 0) || !std::isfinite(s.max_step_s)) fail("max_step_s", s.max_step_s, "must be finite and >= 0");
   if (!(s.max_wall_s >= 0) || !std::isfinite(s.max_wall_s)) fail("max_wall_s", s.max_wall_s, "must be finite and >= 0");
@@ -767,7 +767,7 @@ TugResult run_mission_impl(const TugSettings& base, const std::vector<TugPhase>&
       check(CVodeReInit(cv.mem, t, cv.y), "CVodeReInit");
     }
     for (long k = 1;; ++k) {
-      const double t_grid = std::min(sum.t_start_s + k * s.output_step_s, t_end);
+      const double t_grid = std::min(sum.t_start_s + k * s.output_dt_s, t_end);
       const double tout = std::min(t_grid, t_point);
       const int flag = CVode(cv.mem, tout, cv.y, &t, CV_NORMAL);
       y = Eigen::Map<const State>(N_VGetArrayPointer(cv.y));

@@ -229,7 +229,7 @@ TEST_CASE("fuzz_tractor: a subnormal semimajor-axis target is refused, not a han
   s.target_radius_m = 1.6182335972915844;
   s.rho0_H_m << 6.9411764705026258, -1.0136764360482793e-262, -51.512867647058826;
   s.days = 0.0404;
-  s.output_step_s = 600;
+  s.output_dt_s = 600;
   s.rtol = 1e-11;
   s.max_wall_s = 0.1;
   s.delta_a_target_m = 4.9406564584124654e-324;

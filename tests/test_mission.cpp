@@ -32,7 +32,7 @@ TugSettings removal_settings() {
   s.target_mass_kg = 3000;
   s.servicer_radius_m = 2;
   s.isp_s = 3000;
-  s.output_step_s = 3600;
+  s.output_dt_s = 3600;
   return s;
 }
 
@@ -146,7 +146,7 @@ TEST_CASE("a tug that requires the detumble does not start when the detumble ran
 TEST_CASE("the walk goes around the target where the straight path goes through it", "[mission]") {
   TugSettings s;  // two spheres, 5 m and 4 m: contact at 9 m
   s.rho0_H_m = Eigen::Vector3d(0, 15, 0);  // the target ahead: the set-point (15, 0, 0) is behind
-  s.output_step_s = 300;
+  s.output_dt_s = 300;
   TugPhase p;
   p.kind = PhaseKind::Transfer, p.L_r_m = 15, p.phi_S_V = 0, p.phi_T_V = 0, p.max_days = 2;
   const TugResult straight = run_mission(s, {p});

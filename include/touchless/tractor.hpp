@@ -353,7 +353,7 @@ struct TugSettings {
   // the run
   double days = 5 * 0.99726968;     //!< [d] horizon
   double delta_a_target_m = 0.0;    //!< [m] stop when the target's a rose by this much (0: none)
-  double output_step_s = 600.0;     //!< [s] sample spacing of the recorded series
+  double output_dt_s = 600.0;     //!< [s] sample spacing of the recorded series
   double rtol = 1e-11;
   double max_step_s = 0.0;          //!< [s] integrator step cap (0: none)
   double max_wall_s = 0.0;          //!< [s] wall-time budget; past it the run fails, keeping its samples (0: none)
@@ -409,7 +409,7 @@ void visit_members(FieldTag<TugSettings>, V&& v) {
   v("emitter_current_max_A", &S::emitter_current_max_A, "charging: [A] servicer emitter current limit");
   v("days", &S::days, "[d] horizon");
   v("delta_a_target_m", &S::delta_a_target_m, "[m] stop when the target's semimajor axis rose this much (0: none)");
-  v("output_step_s", &S::output_step_s, "[s] spacing of the recorded samples");
+  v("output_dt_s", &S::output_dt_s, "[s] spacing of the recorded samples");
   v("rtol", &S::rtol, "integrator relative tolerance");
   v("max_step_s", &S::max_step_s, "[s] integrator step cap (0: none)");
   v("max_wall_s", &S::max_wall_s, "[s] wall-time budget: past it the run fails, keeping its samples (0: none)");

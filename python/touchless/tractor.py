@@ -18,6 +18,7 @@ state it left, and ``result.detumble`` holds its Result.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -63,9 +64,27 @@ def load_settings(path: str | Path) -> TugSettings:
         raise ValueError(f"{p}: {e}") from e
 
 
+#: Old spellings of tug settings that still load, converted here at the edge: old -> new.
+#: The tug settings share the detumble Scenario's names for the same concept.
+RENAMED: dict[str, str] = {"output_step_s": "output_dt_s"}
+
+
+def _renamed(d: dict[str, Any]) -> dict[str, Any]:
+    out = dict(d)
+    for old, new in RENAMED.items():
+        if old in out:
+            if new in out:
+                raise ValueError(f"{old} and {new} both given: {old} is the old name of {new}; give {new}")
+            warnings.warn(f"tug setting {old} is now {new}", DeprecationWarning, stacklevel=3)
+            out[new] = out.pop(old)
+    return out
+
+
 def settings(base: TugSettings | dict[str, Any] | str | None = None, **overrides: Any) -> TugSettings:
     """A validated ``TugSettings``: ``base`` (None: the defaults; "reference": the reference
-    simulator's scenario; a dict or another TugSettings) with keyword overrides."""
+    simulator's scenario; a dict or another TugSettings) with keyword overrides. An old
+    spelling (:data:`RENAMED`) loads with a DeprecationWarning."""
+    overrides = _renamed(overrides)
     if base is None or base == "default":
         s = TugSettings()
     elif base == "reference":
@@ -73,7 +92,7 @@ def settings(base: TugSettings | dict[str, Any] | str | None = None, **overrides
     elif isinstance(base, TugSettings):
         s = base.copy()
     elif isinstance(base, dict):
-        s = TugSettings.from_dict(base)
+        s = TugSettings.from_dict(_renamed(base))
     elif isinstance(base, (str, Path)) and str(base).endswith(".toml"):
         s = load_settings(base)
     else:

@@ -50,7 +50,7 @@ void set_field(TugSettings& s, FuzzedDataProvider& p) {
     case 23: s.potential_law = TugPotential(p.ConsumeIntegralInRange<int>(0, 1)); break;
     case 24: s.detumble_depth = value(p, 0, 1); s.detumble_layer = value(p, 0, 1); break;
     case 25: s.delta_a_target_m = value(p, 0, 100); s.detumble_ratio_target = value(p, 0, 1); break;
-    case 26: s.output_step_s = value(p, 1, 3600); break;
+    case 26: s.output_dt_s = value(p, 1, 3600); break;
     default: s.rtol = value(p, 1e-12, 1e-4); break;
   }
 }

@@ -176,7 +176,7 @@ def test_reorbit_matches_bsk_at_converged_steps(orbit: int) -> None:
 
 @pytest.fixture(scope="module")
 def steady() -> tractor.TugResult:
-    return tractor.run(days=6.0, output_step_s=300.0)
+    return tractor.run(days=6.0, output_dt_s=300.0)
 
 
 def test_gauss_rate_and_steady_thrust(steady: tractor.TugResult) -> None:
@@ -204,7 +204,7 @@ def test_delta_v_and_propellant_bookkeeping() -> None:
 
 def test_orbit_energy_holds_without_forces() -> None:
     # Potentials +-1 V: the attraction is ~3e-12 N, and the work column shows how little it does.
-    r = tractor.run(days=100.0, phi_S_V=1.0, phi_T_V=-1.0, output_step_s=86400.0, rtol=1e-12)
+    r = tractor.run(days=100.0, phi_S_V=1.0, phi_T_V=-1.0, output_dt_s=86400.0, rtol=1e-12)
     E = r["energy_T_J_kg"]
     assert np.max(np.abs(r["work_T_J_kg"])) < 1e-10 * abs(E[0])
     assert np.max(np.abs(E - E[0])) < 1e-10 * abs(E[0])
@@ -214,14 +214,14 @@ def test_orbit_energy_holds_without_forces() -> None:
 def test_work_equals_energy_change_with_every_force(rtol: float, bound: float) -> None:
     # The mismatch is the integrator's error on the absolute orbit (|r| ~ 4e7 m): ~0.03 J/kg
     # over 20 days at the default rtol (a 0.2 m error in a), 1e-5 J/kg at 1e-12.
-    r = tractor.run(days=20.0, j2=True, sun=True, moon=True, srp=True, output_step_s=3600.0, rtol=rtol)
+    r = tractor.run(days=20.0, j2=True, sun=True, moon=True, srp=True, output_dt_s=3600.0, rtol=rtol)
     E, W = r["energy_T_J_kg"], r["work_T_J_kg"]
     assert np.max(np.abs(W)) > 1e3  # the forces did measurable work
     assert np.max(np.abs((E - E[0]) - W)) < bound * np.max(np.abs(W))
 
 
 def test_eccentric_orbit_engine_law_holds_where_reference_drifts() -> None:
-    common = dict(days=2.0, e0=0.3, a0_m=30000e3, output_step_s=300.0)
+    common = dict(days=2.0, e0=0.3, a0_m=30000e3, output_dt_s=300.0)
     eng = tractor.run(**common)
     ref = tractor.run(law="reference", **common)
     late = eng["t_s"] > 86400
@@ -232,7 +232,7 @@ def test_eccentric_orbit_engine_law_holds_where_reference_drifts() -> None:
 
 
 def test_reorbit_300_km_ends_at_the_target() -> None:
-    r = tractor.run(delta_a_target_m=300e3, days=200.0, output_step_s=3600.0)
+    r = tractor.run(delta_a_target_m=300e3, days=200.0, output_dt_s=3600.0)
     assert r.status == "target-reached"
     assert r.delta_a_m == pytest.approx(300e3, rel=1e-6)
     assert 50 < r.t_end_s / 86400 < 150
@@ -257,7 +257,7 @@ def test_bad_settings_name_the_field(kw: dict, field: str) -> None:
 
 def test_thrust_limit_is_respected() -> None:
     # Above the steady 2.67 mN but below the approach's peak: saturated, then settled.
-    r = tractor.run(days=1.0, force_limit_N=3e-3, output_step_s=60.0)
+    r = tractor.run(days=1.0, force_limit_N=3e-3, output_dt_s=60.0)
     assert np.max(r["thrust_N"]) <= 3e-3 * (1 + 1e-12)
     assert np.sum(r["thrust_N"] > 3e-3 * (1 - 1e-9)) >= 2
     assert r.status == "completed"
@@ -310,7 +310,7 @@ def test_study_tractor_small_grid(tmp_path: Path) -> None:
 
 
 BODY = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0, L_r_m=15.0,
-            phi_S_V=20e3, phi_T_V=-20e3, omega0_B_deg_s=[0.53, 1.07, 1.6], output_step_s=1800.0)
+            phi_S_V=20e3, phi_T_V=-20e3, omega0_B_deg_s=[0.53, 1.07, 1.6], output_dt_s=1800.0)
 
 
 @pytest.fixture(scope="module")
@@ -356,7 +356,7 @@ def test_detumble_settings_are_checked(kw: dict, field: str) -> None:
 
 
 MISSION_BASE = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0,
-                    omega0_B_deg_s=[0.9, 1.7, -0.6], output_step_s=3600.0, isp_s=3000.0)
+                    omega0_B_deg_s=[0.9, 1.7, -0.6], output_dt_s=3600.0, isp_s=3000.0)
 
 
 def mission_phases(detumble_days: float = 30.0, tug_km: float = 20.0) -> list[dict]:
@@ -466,7 +466,7 @@ def test_charging_potentials_in_sunlight_and_eclipse() -> None:
     from touchless import charging
 
     # Near the March equinox the GEO orbit crosses the Earth's shadow once a day.
-    r = tractor.run(days=1.0, potentials="charging", epoch_mjd=60754.0, output_step_s=30.0)
+    r = tractor.run(days=1.0, potentials="charging", epoch_mjd=60754.0, output_dt_s=30.0)
     lit = r["sunlit"]
     shadow_min = float(np.sum(lit == 0) * 30.0 / 60.0)
     # Cylindrical shadow, Sun in the orbit plane: 2 asin(R_E / a) / n = 69.4 min.
@@ -486,7 +486,7 @@ def test_charging_potentials_in_sunlight_and_eclipse() -> None:
     assert np.max(r["phi_T_V"][lit == 1]) > -5e3
     assert np.min(r["phi_T_V"][lit == 0]) == pytest.approx(-25e3, rel=1e-6)
     assert np.all(r["beam_power_W"] > 0)
-    ideal = tractor.run(days=1.0, epoch_mjd=60754.0, output_step_s=600.0)
+    ideal = tractor.run(days=1.0, epoch_mjd=60754.0, output_dt_s=600.0)
     assert r.delta_a_m < 0.2 * ideal.delta_a_m
     with pytest.raises(ValueError, match="^plasma"):
         tractor.run(days=0.1, potentials="charging", plasma="stormy")
@@ -536,3 +536,19 @@ def test_a_failed_detumble_keeps_what_it_computed(tmp_path: Path) -> None:
     f.write_text(text.replace('output_dt_s = 600.0', 'output_dt_s = 600.0\nmax_steps = 200'))
     assert main(["mission", str(f), "--out", str(tmp_path / "out")]) != 0  # the status says it failed
     assert (tmp_path / "out" / "detumble.h5").exists() and (tmp_path / "out" / "mission.html").exists()
+
+
+def test_the_old_spelling_of_a_renamed_tug_setting_still_loads(tmp_path):
+    """output_step_s is output_dt_s now (the detumble Scenario's name): the old spelling loads,
+    with a DeprecationWarning, from keywords, a dict and a file; both at once is refused."""
+    with pytest.warns(DeprecationWarning, match="output_step_s is now output_dt_s"):
+        s = tractor.settings(output_step_s=1234.0)
+    assert s.output_dt_s == 1234.0
+    with pytest.warns(DeprecationWarning):
+        assert tractor.settings({"output_step_s": 99.0}).output_dt_s == 99.0
+    f = tmp_path / "old.toml"
+    f.write_text("[tug]\ndays = 1.0\noutput_step_s = 600.0\n")
+    with pytest.warns(DeprecationWarning):
+        assert tractor.load_settings(f).output_dt_s == 600.0
+    with pytest.raises(ValueError, match="both given"):
+        tractor.settings(output_step_s=1.0, output_dt_s=2.0)
