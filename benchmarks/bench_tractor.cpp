@@ -53,7 +53,7 @@ BENCHMARK(BM_BasiliskReorbit5Orbits)->Unit(benchmark::kMillisecond);
 TugSettings reorbit_300km() {
   TugSettings s;
   s.delta_a_target_m = 300e3;
-  s.days = 200;
+  s.hours = 24 * 200;
   s.output_dt_s = 3600;
   return s;
 }
@@ -70,7 +70,7 @@ void BM_Reorbit300kmCharging5mA(benchmark::State& st) {
   TugSettings s = reorbit_300km();
   s.potentials = TugCharging::Charging;
   s.beam_current_max_A = s.emitter_current_max_A = 5e-3;
-  s.days = 400;
+  s.hours = 24 * 400;
   run(st, s);
 }
 BENCHMARK(BM_Reorbit300kmCharging5mA)->Unit(benchmark::kMillisecond);
@@ -94,9 +94,9 @@ void BM_Fig8RemovalMission(benchmark::State& st) {
   d.output_dt_s = 600;
   std::vector<TugPhase> ph(2);
   ph[0].name = "transfer", ph[0].kind = PhaseKind::Transfer, ph[0].L_r_m = 15, ph[0].phi_S_V = 0, ph[0].phi_T_V = 0;
-  ph[0].max_days = 2, ph[0].arc_step_deg = 20;
+  ph[0].max_hours = 24 * 2, ph[0].arc_step_deg = 20;
   ph[1].name = "tug", ph[1].kind = PhaseKind::Tug, ph[1].L_r_m = 15, ph[1].phi_S_V = 25e3, ph[1].phi_T_V = -25e3;
-  ph[1].delta_a_m = 300e3, ph[1].max_days = 400, ph[1].requires_detumbled = true;
+  ph[1].delta_a_m = 300e3, ph[1].max_hours = 24 * 400, ph[1].requires_detumbled = true;
   double days = 0;
   for (auto _ : st) {
     const RemovalResult r = run_removal(d, s, ph);

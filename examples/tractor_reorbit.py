@@ -18,7 +18,7 @@ p.add_argument("--out", default=".", help="directory of the figure")
 args = p.parse_args()
 
 rise_m = 20e3 if args.quick else 300e3
-common = dict(delta_a_target_m=rise_m, days=400.0, isp_s=3000.0, output_dt_s=3600.0)
+common = dict(delta_a_target_m=rise_m, hours=9600.0, isp_s=3000.0, output_dt_s=3600.0)
 runs = {
     "ideal +-25 kV": tractor.run(**common),
     "charging, 5 mA beam": tractor.run(potentials="charging", beam_current_max_A=5e-3, emitter_current_max_A=5e-3,

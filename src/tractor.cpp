@@ -230,10 +230,10 @@ void validate_impl(const TugSettings& s, bool require_tug) {
   within("beam_energy_eV", s.beam_energy_eV, 0, 1e7);
   within("beam_current_max_A", s.beam_current_max_A, 0, 10);
   within("emitter_current_max_A", s.emitter_current_max_A, 0, 10);
-  require_positive("days", s.days);
-  within("days", s.days, 0, 1e5);
-  if (!(s.output_dt_s > 0) || !(s.days * 86400.0 / s.output_dt_s <= 1e7))
-    fail("output_dt_s", s.output_dt_s, "gives more than 1e7 samples over the horizon (days = " + detail::to_str(s.days) + ")");
+  require_positive("hours", s.hours);
+  within("hours", s.hours, 0, 2.4e6);
+  if (!(s.output_dt_s > 0) || !(s.hours * 3600.0 / s.output_dt_s <= 1e7))
+    fail("output_dt_s", s.output_dt_s, "gives more than 1e7 samples over the horizon (hours = " + detail::to_str(s.hours) + ")");
   // A target below the resolution of the root functions is refused: found by fuzz_tractor,
   // delta_a_target_m = 4.9e-324 (subnormal) hung CVODE's root finder inside one CVode call.
   if (!(s.delta_a_target_m == 0 || (s.delta_a_target_m >= 1e-3 && std::isfinite(s.delta_a_target_m))))
@@ -254,7 +254,7 @@ TugSettings phase_settings(const TugSettings& base, const TugPhase& p) {
   s.phi_T_V = p.phi_T_V;
   s.potential_law = p.potential_law;
   s.detumble_depth = p.detumble_depth;
-  s.days = p.max_days;
+  s.hours = p.max_hours;
   s.delta_a_target_m = p.delta_a_m;
   s.detumble_ratio_target = p.T_ratio;
   return s;
@@ -272,7 +272,7 @@ void validate_phase(const TugSettings& base, const TugPhase& p, size_t i) {
     validate_impl(phase_settings(base, p), p.kind == PhaseKind::Tug);
   } catch (const InvalidInput& e) {
     std::string field = e.field();
-    if (field == "days") field = "max_days";
+    if (field == "hours") field = "max_hours";
     if (field == "delta_a_target_m") field = "delta_a_m";
     if (field == "detumble_ratio_target") field = "T_ratio";
     const std::string rest = std::string(e.what()).substr(e.field().size() + 3);  // after " = "
@@ -555,7 +555,7 @@ TugResult run_tug(const TugSettings& s) {
   p.phi_T_V = s.phi_T_V;
   p.potential_law = s.potential_law;
   p.detumble_depth = s.detumble_depth;
-  p.max_days = s.days;
+  p.max_hours = s.hours;
   p.delta_a_m = s.delta_a_target_m;
   p.T_ratio = s.detumble_ratio_target;
   TugResult r = run_mission(s, {p});
@@ -744,7 +744,7 @@ TugResult run_mission_impl(const TugSettings& base, const std::vector<TugPhase>&
     }
     ud.a0_T = semimajor_axis(s.mu_m3_s2, y.segment<3>(Idx::rT), y.segment<3>(Idx::vT));
     const State y_start = y;
-    const double t_end = t + ph.max_days * 86400.0;
+    const double t_end = t + ph.max_hours * 3600.0;
     check(CVodeSetStopTime(cv.mem, t_end), "CVodeSetStopTime");
     sum.exit = "time";
     // arc_step_deg: the set-points of the walk, each held for an equal share of the phase.
@@ -759,7 +759,7 @@ TugResult run_mission_impl(const TugSettings& base, const std::vector<TugPhase>&
     const auto take_point = [&]() {  // the walk's next set-point from now on
       const Vector3d& X = walk[next_point++];
       model.gains.L_r_m = X.x(), model.gains.theta_r_rad = X.y(), model.gains.phi_r_rad = X.z();
-      t_point = next_point < walk.size() ? sum.t_start_s + double(next_point) * ph.max_days * 86400.0 / double(walk.size())
+      t_point = next_point < walk.size() ? sum.t_start_s + double(next_point) * ph.max_hours * 3600.0 / double(walk.size())
                                          : kInfTime;
     };
     if (!walk.empty()) {

@@ -205,7 +205,7 @@ TEST_CASE("fuzz_tractor: an angle far beyond a turn is refused by validate, not 
   s.law = tractor::TugLaw::Reference;
   s.theta_r_deg = DBL_MAX;
   s.phi_r_deg = -45.04;
-  s.days = 0.01;
+  s.hours = 24 * 0.01;
   CHECK_THROWS_WITH(tractor::validate(s), Contains("theta_r_deg") && Contains("[-360, 360]"));
   CHECK_THROWS_AS(tractor::run_tug(s), InvalidInput);
   s.theta_r_deg = 360;
@@ -228,7 +228,7 @@ TEST_CASE("fuzz_tractor: a subnormal semimajor-axis target is refused, not a han
   tractor::TugSettings s;
   s.target_radius_m = 1.6182335972915844;
   s.rho0_H_m << 6.9411764705026258, -1.0136764360482793e-262, -51.512867647058826;
-  s.days = 0.0404;
+  s.hours = 24 * 0.0404;
   s.output_dt_s = 600;
   s.rtol = 1e-11;
   s.max_wall_s = 0.1;

@@ -39,9 +39,9 @@ TugSettings removal_settings() {
 std::vector<TugPhase> transfer_and_tug(double tug_days) {
   std::vector<TugPhase> ph(2);
   ph[0].name = "transfer", ph[0].kind = PhaseKind::Transfer, ph[0].L_r_m = 15, ph[0].phi_S_V = 0, ph[0].phi_T_V = 0;
-  ph[0].max_days = 1, ph[0].arc_step_deg = 20;
+  ph[0].max_hours = 24 * 1, ph[0].arc_step_deg = 20;
   ph[1].name = "tug", ph[1].kind = PhaseKind::Tug, ph[1].L_r_m = 15, ph[1].phi_S_V = 25e3, ph[1].phi_T_V = -25e3;
-  ph[1].max_days = tug_days, ph[1].requires_detumbled = true;
+  ph[1].max_hours = 24 * tug_days, ph[1].requires_detumbled = true;
   return ph;
 }
 }  // namespace
@@ -148,7 +148,7 @@ TEST_CASE("the walk goes around the target where the straight path goes through 
   s.rho0_H_m = Eigen::Vector3d(0, 15, 0);  // the target ahead: the set-point (15, 0, 0) is behind
   s.output_dt_s = 300;
   TugPhase p;
-  p.kind = PhaseKind::Transfer, p.L_r_m = 15, p.phi_S_V = 0, p.phi_T_V = 0, p.max_days = 2;
+  p.kind = PhaseKind::Transfer, p.L_r_m = 15, p.phi_S_V = 0, p.phi_T_V = 0, p.max_hours = 24 * 2;
   const TugResult straight = run_mission(s, {p});
   CHECK(straight.status == "contact");
   p.arc_step_deg = 20;

@@ -131,7 +131,7 @@ TEST_CASE("validate names the field", "[tractor]") {
 TEST_CASE("a run keeps its samples and reports a contact", "[tractor]") {
   TugSettings s;
   s.force_limit_N = 1e-4;  // too weak to hold the pair apart: they fall together
-  s.days = 3;
+  s.hours = 24 * 3;
   const TugResult r = run_tug(s);
   CHECK(r.status == "contact");
   CHECK(r.samples.rows() > 2);
@@ -144,7 +144,7 @@ TEST_CASE("the wall budget stops a run that grinds at the reference law's pole",
   // The budget used to fail one call in 256 and CVODE retried on the others.
   TugSettings s = reference_scenario();
   s.rho0_H_m = Vector3d(0, 0, 38.6);
-  s.days = 0.05;
+  s.hours = 24 * 0.05;
   s.max_wall_s = 0.1;
   const TugResult r = run_tug(s);
   CHECK(r.status == "failed");

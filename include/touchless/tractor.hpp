@@ -351,7 +351,7 @@ struct TugSettings {
   double beam_current_max_A = 1e-3;    //!< [A] beam current limit
   double emitter_current_max_A = 1e-3; //!< [A] servicer emitter current limit
   // the run
-  double days = 5 * 0.99726968;     //!< [d] horizon
+  double hours = 5 * 0.99726968 * 24;  //!< [h] horizon (5 sidereal days)
   double delta_a_target_m = 0.0;    //!< [m] stop when the target's a rose by this much (0: none)
   double output_dt_s = 600.0;     //!< [s] sample spacing of the recorded series
   double rtol = 1e-11;
@@ -407,7 +407,7 @@ void visit_members(FieldTag<TugSettings>, V&& v) {
   v("beam_energy_eV", &S::beam_energy_eV, "charging: [eV] electron beam energy");
   v("beam_current_max_A", &S::beam_current_max_A, "charging: [A] beam current limit");
   v("emitter_current_max_A", &S::emitter_current_max_A, "charging: [A] servicer emitter current limit");
-  v("days", &S::days, "[d] horizon");
+  v("hours", &S::hours, "[h] horizon");
   v("delta_a_target_m", &S::delta_a_target_m, "[m] stop when the target's semimajor axis rose this much (0: none)");
   v("output_dt_s", &S::output_dt_s, "[s] spacing of the recorded samples");
   v("rtol", &S::rtol, "integrator relative tolerance");
@@ -425,13 +425,13 @@ struct TugPhase {
   double phi_S_V = 25e3, phi_T_V = -25e3;                   //!< [V] potentials (their bounds for the laws)
   TugPotential potential_law = TugPotential::Fixed;
   double detumble_depth = 0.5;                              //!< the 'detumble' law's depth
-  double max_days = 1.0;                                    //!< [d] the phase ends after this at the latest
+  double max_hours = 24.0;                                  //!< [h] the phase ends after this at the latest
   double delta_a_m = 0.0;                                   //!< [m] ends when a rose this much in the phase (0: none)
   double T_ratio = 0.0;                                     //!< ends when T_rot/T_rot0 (mission start) falls to this (0: none)
   bool requires_detumbled = false;  //!< a tug phase that may start only once the removal's detumble phase reached its T_ratio
   //! [deg] > 0: the set-point walks from the phase's start direction to its own along the great
   //! circle, first out (or in) to L_r_m, then in steps of at most this angle, each held for an
-  //! equal share of max_days, so that the path stays near L_r_m around the target; 0: the
+  //! equal share of max_hours, so that the path stays near L_r_m around the target; 0: the
   //! set-point at once (the PD's straight path, which may cross the target).
   double arc_step_deg = 0.0;
 };
@@ -448,7 +448,7 @@ void visit_members(FieldTag<TugPhase>, V&& v) {
   v("phi_T_V", &S::phi_T_V, "[V] target potential (the detumble law's largest magnitude)");
   v("potential_law", &S::potential_law, "'fixed' or 'detumble' (target magnitude modulated, sign kept)");
   v("detumble_depth", &S::detumble_depth, "the detumble law's depth in [0, 1]");
-  v("max_days", &S::max_days, "[d] the longest the phase lasts");
+  v("max_hours", &S::max_hours, "[h] the longest the phase lasts");
   v("delta_a_m", &S::delta_a_m, "[m] exit when the target's a rose this much during the phase (0: none)");
   v("T_ratio", &S::T_ratio, "exit when T_rot/T_rot0 falls to this (0: none)");
   v("requires_detumbled", &S::requires_detumbled, "tug phase: start only after the removal's detumble phase reached its T_ratio");

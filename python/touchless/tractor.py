@@ -2,7 +2,7 @@
 """The electrostatic tractor: the servicer tugs the target to a higher orbit (docs/tractor.md).
 
     >>> from touchless import tractor
-    >>> r = tractor.run(days=1.0)                       # Basilisk's reorbit scenario, engine law
+    >>> r = tractor.run(hours=24.0)                     # Basilisk's reorbit scenario, engine law
     >>> 2400 < r.delta_a_m < 2500                       # [m] the target's rise in one day
     True
 
@@ -64,19 +64,31 @@ def load_settings(path: str | Path) -> TugSettings:
         raise ValueError(f"{p}: {e}") from e
 
 
-#: Old spellings of tug settings that still load, converted here at the edge: old -> new.
-#: The tug settings share the detumble Scenario's names for the same concept.
-RENAMED: dict[str, str] = {"output_step_s": "output_dt_s"}
+#: Old spellings of tug settings and phase fields that still load, converted here at the
+#: edge: old -> (new, factor: new = factor x old). The tug settings share the detumble
+#: Scenario's names and units for the same concept (a horizon in hours, a sample spacing).
+RENAMED: dict[str, tuple[str, float]] = {
+    "output_step_s": ("output_dt_s", 1.0),
+    "days": ("hours", 24.0),
+    "max_days": ("max_hours", 24.0),
+}
 
 
-def _renamed(d: dict[str, Any]) -> dict[str, Any]:
+def _renamed(d: dict[str, Any], where: str = "") -> dict[str, Any]:
     out = dict(d)
-    for old, new in RENAMED.items():
+    for old, (new, factor) in RENAMED.items():
         if old in out:
             if new in out:
-                raise ValueError(f"{old} and {new} both given: {old} is the old name of {new}; give {new}")
-            warnings.warn(f"tug setting {old} is now {new}", DeprecationWarning, stacklevel=3)
-            out[new] = out.pop(old)
+                raise ValueError(f"{where}{old} and {where}{new} both given: {old} is the old name of {new}; "
+                                 f"give {new}")
+            v = out.pop(old)
+            if factor != 1.0:
+                if isinstance(v, bool) or not isinstance(v, (int, float)):
+                    raise TypeError(f"{where}{old} = {v!r}: expected a number")
+                v = factor * v
+            unit = "" if factor == 1.0 else f" ({new} = {factor:g} x {old})"
+            warnings.warn(f"{where}{old} is now {new}{unit}", DeprecationWarning, stacklevel=3)
+            out[new] = v
     return out
 
 
@@ -155,6 +167,10 @@ class TugResult:
     def days(self) -> np.ndarray:
         return self.series["t_s"] / 86400.0
 
+    @property
+    def hours(self) -> np.ndarray:
+        return self.series["t_s"] / 3600.0
+
     def summary(self) -> dict[str, float | str]:
         """The run in one dict (what ``touchless tug`` prints and the study tabulates)."""
         return {
@@ -199,18 +215,19 @@ class DetumblePhase:
     ``scenario``: Scenario fields (``base``: the preset, default ``"fig8"``), e.g.
     ``{"guidance": "hold"}``. The mission fills what it owns: the tumble (the tug settings'
     ``omega0_B_deg_s`` and ``sigma0_BN``), the servicer's radius and mass, ``k_c``, ``hours``
-    (``max_days``) and ``stop_T_ratio`` (``T_ratio``); the scenario may repeat them only with
+    (``max_hours``) and ``stop_T_ratio`` (``T_ratio``); the scenario may repeat them only with
     the same values."""
 
     name: str = "detumble"
     T_ratio: float = 0.01
-    max_days: float = 30.0
+    max_hours: float = 720.0
     scenario: dict[str, Any] = field(default_factory=dict)
 
-    KEYS = ("name", "kind", "T_ratio", "max_days", "scenario")
+    KEYS = ("name", "kind", "T_ratio", "max_hours", "scenario")
 
     @classmethod
     def from_dict(cls, d: dict[str, Any], i: int = 0) -> "DetumblePhase":
+        d = _renamed(d, f"phases[{i}].")
         for k in d:
             if k not in cls.KEYS:
                 raise ValueError(f"phases[{i}].{k} = {d[k]!r}: unknown field of a detumble phase; known: "
@@ -220,12 +237,12 @@ class DetumblePhase:
         sc = d.get("scenario", {})
         if not isinstance(sc, dict):
             raise TypeError(f"phases[{i}].scenario = {sc!r}: expected a table of Scenario fields")
-        for k in ("T_ratio", "max_days"):
+        for k in ("T_ratio", "max_hours"):
             v = d.get(k, getattr(cls, k))
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
                 raise ValueError(f"phases[{i}].{k} = {v!r}: must be a positive number")
         return cls(name=str(d.get("name", "detumble")), T_ratio=float(d.get("T_ratio", cls.T_ratio)),
-                   max_days=float(d.get("max_days", cls.max_days)), scenario=dict(sc))
+                   max_hours=float(d.get("max_hours", cls.max_hours)), scenario=dict(sc))
 
     def build(self, s: TugSettings) -> Any:
         """The Scenario this phase runs, for the mission's settings ``s``."""
@@ -239,7 +256,7 @@ class DetumblePhase:
         owned = {"name": self.name, "omega0_BN_B_rad_s": w.tolist(),
                  "quat0_BN": [(1 - s2) / (1 + s2), *(2 * sig / (1 + s2)).tolist()],
                  "servicer_radius_m": s.servicer_radius_m, "servicer_mass_kg": s.servicer_mass_kg, "k_c": s.k_c,
-                 "hours": 24.0 * self.max_days, "stop_T_ratio": self.T_ratio}
+                 "hours": self.max_hours, "stop_T_ratio": self.T_ratio}
         for k, v in owned.items():
             if k in sc and k != "name" and not np.array_equal(np.asarray(sc[k], dtype=float), np.asarray(v)):
                 raise ValueError(f"phases[0].scenario.{k} = {sc[k]!r}: the mission sets it to {v!r} "
@@ -262,7 +279,7 @@ def _phase(p: TugPhase | DetumblePhase | dict[str, Any], i: int) -> TugPhase | D
     if detumble:
         return DetumblePhase.from_dict(p, i)
     try:
-        return TugPhase.from_dict({"name": p.get("kind", "phase"), **p})  # unnamed: named by its kind
+        return TugPhase.from_dict({"name": p.get("kind", "phase"), **_renamed(p, f"phases[{i}].")})  # unnamed: by kind
     except ValueError as e:
         raise ValueError(f"phases[{i}].{e}") from e
 

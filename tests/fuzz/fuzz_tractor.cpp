@@ -74,11 +74,11 @@ void check(const TugResult& r) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FuzzedDataProvider p(data, size);
   TugSettings s = p.ConsumeBool() ? reference_scenario() : TugSettings{};
-  s.days = p.ConsumeFloatingPointInRange(1e-4, 0.05);
+  s.hours = 24 * p.ConsumeFloatingPointInRange(1e-4, 0.05);
   s.max_wall_s = 0.1;
   const int n = p.ConsumeIntegralInRange<int>(0, 12);
   for (int i = 0; i < n; ++i) set_field(s, p);
-  s.days = std::min(s.days, 0.05);  // keep every execution short
+  s.hours = std::min(s.hours, 24 * 0.05);  // keep every execution short
   if (std::getenv("TOUCHLESS_FUZZ_DUMP")) dump(s);  // the decoded settings, to reproduce a finding
   try {
     if (p.ConsumeBool()) {
@@ -91,7 +91,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         ph.phi_S_V = value(p, -3e4, 3e4);
         ph.phi_T_V = value(p, -3e4, 3e4);
         ph.potential_law = TugPotential(p.ConsumeIntegralInRange<int>(0, 1));
-        ph.max_days = p.ConsumeFloatingPointInRange(1e-4, 0.02);
+        ph.max_hours = 24 * p.ConsumeFloatingPointInRange(1e-4, 0.02);
         ph.T_ratio = value(p, 0, 1);
         ph.requires_detumbled = p.ConsumeBool();
         ph.arc_step_deg = p.ConsumeBool() ? value(p, -10, 120) : 0.0;

@@ -165,7 +165,7 @@ def test_reorbit_matches_bsk_at_converged_steps(orbit: int) -> None:
     # thrust one step late).
     assert abs(fine["delta_a_m"] - finer["delta_a_m"]) < 1e-3 * finer["delta_a_m"]
     for law in ("reference", "engine"):
-        r = tractor.run("reference", law=law, days=finer["t_s"] / 86400.0)
+        r = tractor.run("reference", law=law, hours=finer["t_s"] / 3600.0)
         assert r.status == "completed"
         assert r.t_end_s == pytest.approx(finer["t_s"], abs=1e-6)
         assert r.delta_a_m == pytest.approx(finer["delta_a_m"], rel=5e-3), law
@@ -176,7 +176,7 @@ def test_reorbit_matches_bsk_at_converged_steps(orbit: int) -> None:
 
 @pytest.fixture(scope="module")
 def steady() -> tractor.TugResult:
-    return tractor.run(days=6.0, output_dt_s=300.0)
+    return tractor.run(hours=144.0, output_dt_s=300.0)
 
 
 def test_gauss_rate_and_steady_thrust(steady: tractor.TugResult) -> None:
@@ -193,7 +193,7 @@ def test_gauss_rate_and_steady_thrust(steady: tractor.TugResult) -> None:
 
 
 def test_delta_v_and_propellant_bookkeeping() -> None:
-    r = tractor.run(days=2.0, isp_s=3000.0)
+    r = tractor.run(hours=48.0, isp_s=3000.0)
     s = r.series
     # Rocket equation: m0/m = exp(dV / (Isp g0)).
     assert s["m_S_kg"][0] / s["m_S_kg"][-1] == pytest.approx(math.exp(r.dv_S_m_s / (3000.0 * 9.80665)), rel=1e-9)
@@ -204,7 +204,7 @@ def test_delta_v_and_propellant_bookkeeping() -> None:
 
 def test_orbit_energy_holds_without_forces() -> None:
     # Potentials +-1 V: the attraction is ~3e-12 N, and the work column shows how little it does.
-    r = tractor.run(days=100.0, phi_S_V=1.0, phi_T_V=-1.0, output_dt_s=86400.0, rtol=1e-12)
+    r = tractor.run(hours=2400.0, phi_S_V=1.0, phi_T_V=-1.0, output_dt_s=86400.0, rtol=1e-12)
     E = r["energy_T_J_kg"]
     assert np.max(np.abs(r["work_T_J_kg"])) < 1e-10 * abs(E[0])
     assert np.max(np.abs(E - E[0])) < 1e-10 * abs(E[0])
@@ -214,14 +214,14 @@ def test_orbit_energy_holds_without_forces() -> None:
 def test_work_equals_energy_change_with_every_force(rtol: float, bound: float) -> None:
     # The mismatch is the integrator's error on the absolute orbit (|r| ~ 4e7 m): ~0.03 J/kg
     # over 20 days at the default rtol (a 0.2 m error in a), 1e-5 J/kg at 1e-12.
-    r = tractor.run(days=20.0, j2=True, sun=True, moon=True, srp=True, output_dt_s=3600.0, rtol=rtol)
+    r = tractor.run(hours=480.0, j2=True, sun=True, moon=True, srp=True, output_dt_s=3600.0, rtol=rtol)
     E, W = r["energy_T_J_kg"], r["work_T_J_kg"]
     assert np.max(np.abs(W)) > 1e3  # the forces did measurable work
     assert np.max(np.abs((E - E[0]) - W)) < bound * np.max(np.abs(W))
 
 
 def test_eccentric_orbit_engine_law_holds_where_reference_drifts() -> None:
-    common = dict(days=2.0, e0=0.3, a0_m=30000e3, output_dt_s=300.0)
+    common = dict(hours=48.0, e0=0.3, a0_m=30000e3, output_dt_s=300.0)
     eng = tractor.run(**common)
     ref = tractor.run(law="reference", **common)
     late = eng["t_s"] > 86400
@@ -232,7 +232,7 @@ def test_eccentric_orbit_engine_law_holds_where_reference_drifts() -> None:
 
 
 def test_reorbit_300_km_ends_at_the_target() -> None:
-    r = tractor.run(delta_a_target_m=300e3, days=200.0, output_dt_s=3600.0)
+    r = tractor.run(delta_a_target_m=300e3, hours=4800.0, output_dt_s=3600.0)
     assert r.status == "target-reached"
     assert r.delta_a_m == pytest.approx(300e3, rel=1e-6)
     assert 50 < r.t_end_s / 86400 < 150
@@ -257,13 +257,13 @@ def test_bad_settings_name_the_field(kw: dict, field: str) -> None:
 
 def test_thrust_limit_is_respected() -> None:
     # Above the steady 2.67 mN but below the approach's peak: saturated, then settled.
-    r = tractor.run(days=1.0, force_limit_N=3e-3, output_dt_s=60.0)
+    r = tractor.run(hours=24.0, force_limit_N=3e-3, output_dt_s=60.0)
     assert np.max(r["thrust_N"]) <= 3e-3 * (1 + 1e-12)
     assert np.sum(r["thrust_N"] > 3e-3 * (1 - 1e-9)) >= 2
     assert r.status == "completed"
     assert abs(r["separation_m"][-1] - 30.0) < 1e-3
     # Below the steady thrust the servicer cannot hold the pair apart: they touch.
-    weak = tractor.run(days=1.0, force_limit_N=2e-3)
+    weak = tractor.run(hours=24.0, force_limit_N=2e-3)
     assert weak.status == "contact" and "touched" in weak.message
 
 
@@ -282,7 +282,7 @@ def test_ephemerides_are_plausible() -> None:
 
 def test_toml_settings(tmp_path: Path) -> None:
     p = tmp_path / "tug.toml"
-    p.write_text('[tug]\nbase = "reference"\nname = "t"\nL_r_m = 25.0\ndays = 0.5\n')
+    p.write_text('[tug]\nbase = "reference"\nname = "t"\nL_r_m = 25.0\nhours = 12.0\n')
     s = tractor.load_settings(p)
     assert s.L_r_m == 25.0 and s.law == "reference" and s.mu_m3_s2 == 3.98600436e14
     p.write_text("[tug]\nL_r_m = -1.0\n")
@@ -315,7 +315,7 @@ BODY = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius
 
 @pytest.fixture(scope="module")
 def tug_and_detumble() -> dict[str, tractor.TugResult]:
-    return {law: tractor.run(days=2.0, potential_law=law, detumble_depth=1.0, **BODY) for law in ("fixed", "detumble")}
+    return {law: tractor.run(hours=48.0, potential_law=law, detumble_depth=1.0, **BODY) for law in ("fixed", "detumble")}
 
 
 def test_detumble_while_tugging_drains_spin_at_a_tug_cost(tug_and_detumble: dict[str, tractor.TugResult]) -> None:
@@ -332,7 +332,7 @@ def test_detumble_while_tugging_drains_spin_at_a_tug_cost(tug_and_detumble: dict
 
 def test_box_and_panel_target_spins_freely_without_charge() -> None:
     # +-1 V: torque-free, so the rotational energy and |H| hold (Euler's equations).
-    r = tractor.run(days=0.5, **{**BODY, "phi_S_V": 1.0, "phi_T_V": -1.0})
+    r = tractor.run(hours=12.0, **{**BODY, "phi_S_V": 1.0, "phi_T_V": -1.0})
     T = r["T_rot_J"]
     assert np.max(np.abs(T - T[0])) < 1e-7 * T[0]
 
@@ -361,11 +361,11 @@ MISSION_BASE = dict(target_model="box-and-panel", target_mass_kg=3000.0, service
 
 def mission_phases(detumble_days: float = 30.0, tug_km: float = 20.0) -> list[dict]:
     return [
-        dict(name="detumble", kind="detumble", T_ratio=0.01, max_days=detumble_days,
+        dict(name="detumble", kind="detumble", T_ratio=0.01, max_hours=24 * detumble_days,
              scenario={"base": "fig8", "guidance": "hold", "hold_slew_h": 3.0, "output_dt_s": 600.0,
                        "potential_law": "minor-axis-energy", "law_transverse_weight": 0.1}),
-        dict(name="transfer", kind="transfer", L_r_m=20.0, phi_S_V=0.0, phi_T_V=0.0, max_days=1.0, arc_step_deg=20.0),
-        dict(name="tug", kind="tug", L_r_m=20.0, phi_S_V=25e3, phi_T_V=-25e3, delta_a_m=tug_km * 1e3, max_days=100.0,
+        dict(name="transfer", kind="transfer", L_r_m=20.0, phi_S_V=0.0, phi_T_V=0.0, max_hours=24.0, arc_step_deg=20.0),
+        dict(name="tug", kind="tug", L_r_m=20.0, phi_S_V=25e3, phi_T_V=-25e3, delta_a_m=tug_km * 1e3, max_hours=2400.0,
              requires_detumbled=True),
     ]
 
@@ -424,7 +424,7 @@ def test_mission_stops_before_a_tug_that_needs_the_detumble() -> None:
     ("edit", "field"),
     [((2, "phi_T_V", 25e3), r"phases\[2\]\.phi_T_V"), ((2, "L_r_m", 11.0), r"phases\[2\]\.L_r_m"),
      ((0, "T_ratio", 0.0), r"phases\[0\]\.T_ratio"), ((2, "potential_law", "switch"), r"phases\[2\]\.potential_law"),
-     ((1, "max_days", 0.0), r"phases\[1\]\.max_days"), ((1, "kind", "tugging"), r"phases\[1\]\.kind"),
+     ((1, "max_hours", 0.0), r"phases\[1\]\.max_hours"), ((1, "kind", "tugging"), r"phases\[1\]\.kind"),
      ((0, "L_r_m", 15.0), r"phases\[0\]\.L_r_m"), ((1, "kind", "detumble"), r"phases\[1\]\.kind"),
      ((0, "scenario", {"guidance": "nope"}), r"phases\[0\]\.scenario"),
      ((0, "scenario", {"servicer_radius_m": 3.0}), r"phases\[0\]\.scenario\.servicer_radius_m"),
@@ -466,7 +466,7 @@ def test_charging_potentials_in_sunlight_and_eclipse() -> None:
     from touchless import charging
 
     # Near the March equinox the GEO orbit crosses the Earth's shadow once a day.
-    r = tractor.run(days=1.0, potentials="charging", epoch_mjd=60754.0, output_dt_s=30.0)
+    r = tractor.run(hours=24.0, potentials="charging", epoch_mjd=60754.0, output_dt_s=30.0)
     lit = r["sunlit"]
     shadow_min = float(np.sum(lit == 0) * 30.0 / 60.0)
     # Cylindrical shadow, Sun in the orbit plane: 2 asin(R_E / a) / n = 69.4 min.
@@ -486,12 +486,12 @@ def test_charging_potentials_in_sunlight_and_eclipse() -> None:
     assert np.max(r["phi_T_V"][lit == 1]) > -5e3
     assert np.min(r["phi_T_V"][lit == 0]) == pytest.approx(-25e3, rel=1e-6)
     assert np.all(r["beam_power_W"] > 0)
-    ideal = tractor.run(days=1.0, epoch_mjd=60754.0, output_dt_s=600.0)
+    ideal = tractor.run(hours=24.0, epoch_mjd=60754.0, output_dt_s=600.0)
     assert r.delta_a_m < 0.2 * ideal.delta_a_m
     with pytest.raises(ValueError, match="^plasma"):
-        tractor.run(days=0.1, potentials="charging", plasma="stormy")
+        tractor.run(hours=2.4, potentials="charging", plasma="stormy")
     with pytest.raises(ValueError, match="^potentials"):
-        tractor.run(**{**BODY, "days": 0.1, "potentials": "charging"})
+        tractor.run(**{**BODY, "hours": 2.4, "potentials": "charging"})
 
 
 def test_guide_removal_file_runs(tmp_path: Path) -> None:
@@ -552,3 +552,17 @@ def test_the_old_spelling_of_a_renamed_tug_setting_still_loads(tmp_path):
         assert tractor.load_settings(f).output_dt_s == 600.0
     with pytest.raises(ValueError, match="both given"):
         tractor.settings(output_step_s=1.0, output_dt_s=2.0)
+    # days and max_days are hours and max_hours (the detumble's unit): converted on load.
+    with pytest.warns(DeprecationWarning, match=r"days is now hours \(hours = 24 x days\)"):
+        assert tractor.settings(days=2.5).hours == 60.0
+    f = tmp_path / "old-mission.toml"
+    f.write_text('[tug]\nL_r_m = 20.0\n[[phase]]\nkind = "transfer"\nmax_days = 1.0\nphi_S_V = 0.0\nphi_T_V = 0.0\n'
+                 '[[phase]]\nkind = "tug"\nmax_days = 2.0\n')
+    with pytest.warns(DeprecationWarning, match=r"max_days is now max_hours") as seen:
+        _, phases = tractor.load_mission(f)
+    assert sorted(str(w.message).split(".")[0] for w in seen) == ["phases[0]", "phases[1]"]
+    assert [p.max_hours for p in phases] == [24.0, 48.0]
+    with pytest.warns(DeprecationWarning):
+        assert tractor.DetumblePhase.from_dict({"kind": "detumble", "max_days": 1.5}).max_hours == 36.0
+    with pytest.raises(ValueError, match="both given"):
+        tractor.settings(days=1.0, hours=24.0)

@@ -39,7 +39,7 @@ _DEFAULT_MASS = (1000.0, 2000.0, 3000.0)
 def _one(case: dict[str, Any]) -> dict[str, Any]:
     kw = {k: v for k, v in case.items() if k != "case"}
     if kw.get("potentials") == "charging":
-        kw["days"] = 4000.0  # 1 mA in sunlight pulls at a few percent of the ideal rate
+        kw["hours"] = 96000.0  # 1 mA in sunlight pulls at a few percent of the ideal rate
     r = tr.run(**kw)
     s = r.series
     return {
@@ -106,7 +106,7 @@ def tractor(
 
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
-    base = dict(delta_a_target_m=delta_a_m, days=2000.0, output_dt_s=3600.0, isp_s=isp_s)
+    base = dict(delta_a_target_m=delta_a_m, hours=48000.0, output_dt_s=3600.0, isp_s=isp_s)
     cases: list[dict[str, Any]] = []
     for L, phi, m in itertools.product(separations_m, potentials_V, target_masses_kg):
         cases.append(dict(case="grid", L_r_m=L, phi_S_V=phi, phi_T_V=-phi, target_mass_kg=m, **base))
@@ -134,7 +134,7 @@ def tractor(
     trade_cases: list[dict[str, Any]] = []
     for L, depth in itertools.product(trade_separations_m, trade_depths):
         law = "fixed" if depth == 0 else "detumble"
-        trade_cases.append(dict(case="trade", L_r_m=L, detumble_depth=depth, potential_law=law, days=trade_days,
+        trade_cases.append(dict(case="trade", L_r_m=L, detumble_depth=depth, potential_law=law, hours=24 * trade_days,
                                 **_TRADE_BASE))
     with ThreadPoolExecutor(max_workers=n_workers) as pool:
         trade = pd.DataFrame(list(pool.map(_trade, trade_cases)))
