@@ -182,6 +182,9 @@ class OrbitPlanner {
       scaled(u, X, e);
       if (e.J > best.J) best = e, best_u = u;
     }
+    // No finite objective (a reach map of NaN from a broken control model): no orbit to fly.
+    if (!(best.J > -std::numeric_limits<double>::infinity()))
+      throw NumericalError("guidance 'replan': no candidate orbit has a finite mean reach at t = 0");
     double step = 0.3;
     for (int round = 0; round < 40; ++round) {
       bool better = false;

@@ -134,8 +134,9 @@ def test_field_names_cover_to_dict():
     assert tuple(s.to_dict()) == touchless.Scenario.field_names
     # + integrator, servicer_spheres; + 15 charging_*, 5 sensing_*; + 5 potential-law fields, r0_H_m, v0_H_m_s,
     # 3 hold_*, keep_out_m; + truth_table (issue 20); + guidance, replan_h, replan_when, hold_distance_m,
-    # hold_directions, hold_stall_ratio (the held guidance in the loop); + stop_T_ratio (a removal's exit)
-    assert len(touchless.Scenario.field_names) == 88
+    # hold_directions, hold_stall_ratio (the held guidance in the loop); + stop_T_ratio (a removal's exit);
+    # + hold_barrier_n, hold_barrier_band_m (the hold's keep-out barrier)
+    assert len(touchless.Scenario.field_names) == 90
     assert touchless.OrbitOptimizerSettings.field_names == (
         "r_star_m",
         "upper_bound_m",
