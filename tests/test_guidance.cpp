@@ -328,3 +328,22 @@ TEST_CASE("The hold's keep-out barrier: the analytic equilibrium inside its band
   bad.hold_barrier_band_m = 0;
   CHECK_THROWS_WITH(validate(bad), Contains("hold_barrier_band_m"));
 }
+
+TEST_CASE("The planners stop at the run's wall budget: a failed run at the plan, not a plan past max_wall_s",
+          "[guidance][simulator][errors]") {
+  // A budget already spent when the first plan starts: only the planners' own deadline checks
+  // (reach.hpp's PlanDeadline) can end it there; the loop's check_wall would come after the plan.
+  for (const char* g : {"hold", "replan"}) {
+    Scenario s = preset("fig8");
+    s.hours = 1;
+    s.guidance = g;
+    s.max_wall_s = 1e-9;
+    try {
+      simulate(s);
+      FAIL("the run did not fail on its wall budget");
+    } catch (const SimulationError& e) {
+      CHECK_THAT(std::string(e.what()), Contains("at t = 0") && Contains("in a guidance's plan"));
+      CHECK(e.partial().size() == 0);
+    }
+  }
+}

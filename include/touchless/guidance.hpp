@@ -114,12 +114,14 @@ struct HoldPlanner {
     p.stalled = stalled(w);
     if (p.stalled) w = w.dot(e_minor_B_) * e_minor_B_;
     torque_free_samples(I_, quat_BN, w, kWindow_s, kSamples, quats_, omegas_);
-    const Eigen::MatrixXd reach = reach_map(control, quats_, omegas_, dirs_N_, d_m_, phi_S_, phi_T_);
+    const Eigen::MatrixXd reach = reach_map(control, quats_, omegas_, dirs_N_, d_m_, phi_S_, phi_T_, &deadline);
     Eigen::Index j = 0;
     p.reach_W = reach.row(0).maxCoeff(&j);
     p.hold_N_m = d_m_[0] * dirs_N_.col(j);
     return p;
   }
+
+  PlanDeadline deadline;  //!< the run's wall budget (the event loop sets it)
 
  private:
   Eigen::Matrix3d I_;
@@ -178,6 +180,7 @@ class OrbitPlanner {
     Eval e, best{};
     best.J = -std::numeric_limits<double>::infinity();
     for (int c = 0; c < candidates; ++c) {
+      if ((c & 255) == 0) deadline.check();
       for (int i = 0; i < 5; ++i) u[i] = rng.normal();
       scaled(u, X, e);
       if (e.J > best.J) best = e, best_u = u;
@@ -187,6 +190,7 @@ class OrbitPlanner {
       throw NumericalError("guidance 'replan': no candidate orbit has a finite mean reach at t = 0");
     double step = 0.3;
     for (int round = 0; round < 40; ++round) {
+      deadline.check();
       bool better = false;
       Eigen::Matrix<double, 5, 1> round_u = best_u;
       Eval round_best = best;
@@ -225,6 +229,7 @@ class OrbitPlanner {
     best.J = -std::numeric_limits<double>::infinity();
     bool any = false;
     for (int c = 0; c <= 3000; ++c) {
+      if ((c & 255) == 0) deadline.check();
       if (c > 0) v = {rng.uniform(-scale, scale), vy, rng.uniform(-scale, scale)};
       const Eval e = eval(orbit(v));
       if (e.dmin >= keep && (!any || e.J > best.J)) best = e, best_v = v, any = true;
@@ -238,6 +243,7 @@ class OrbitPlanner {
     }
     double step = 0.2 * scale;
     for (int round = 0; round < 25; ++round) {
+      deadline.check();
       bool better = false;
       Eigen::Vector3d round_v = best_v;
       Eval round_best = best;
@@ -258,6 +264,8 @@ class OrbitPlanner {
     p.dv_m_s = (best_v - v_H_m_s).norm();
     return p;
   }
+
+  PlanDeadline deadline;  //!< the run's wall budget (the event loop sets it)
 
  private:
   //! A reproducible stream: mt19937_64 with its own uniform and Box-Muller normal (the
@@ -291,7 +299,7 @@ class OrbitPlanner {
     torque_free_samples(I_, quat_BN, omega_BN_B, kWindow_s, map_samples, quats_, omegas_);
     Eigen::VectorXd d(4);
     for (int a = 0; a < 4; ++a) d[a] = d0 * kFactors[a];
-    R_ = reach_map(control, quats_, omegas_, grid_N_, d, phi_S_, phi_T_);
+    R_ = reach_map(control, quats_, omegas_, grid_N_, d, phi_S_, phi_T_, &deadline);
     M_.resize(samples);
     NH_.resize(samples);
     const double period = 2 * kPi / n_;

@@ -86,6 +86,11 @@ class Simulator final : public Callbacks {
   //! handling it, and recording on the output grid. A failure keeps the samples so far.
   Result run(const ProgressFn& progress) {
     wall0_ = Clock::now();
+    if (s_.max_wall_s > 0) {  // the planners' searches stop at the run's wall budget too
+      const auto at = wall0_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s_.max_wall_s));
+      if (planner_) planner_->deadline.at = at;
+      if (orbit_planner_) orbit_planner_->deadline.at = at;
+    }
     loop_ = Loop{};
     loop_.tf = s_.hours * 3600.0;
     const long n_out = static_cast<long>(std::floor(loop_.tf / s_.output_dt_s + 1e-9)) + 1;
@@ -162,16 +167,20 @@ class Simulator final : public Callbacks {
   //! t = 0: the first plan, the readings, the law's start and first sign, the charging from
   //! uncharged craft. A failure here ends the run with an empty partial result.
   State start(Result& res) {
-    // Guidance "replan" with the servicer not yet placed: the first natural orbit is planned
-    // on the initial spin state and the run starts on it.
-    if (orbit_planner_ && !s_.r0_H_m && (s_.replan_when == "always" || planner_->stalled(s_.omega0_BN_B_rad_s)))
-      first_orbit(res);
-    State y = initial_state();
     auto fail0 = [&](const std::string& why) {
       truncate(res, 0);
       res.error = why;
       throw SimulationError(why, std::move(res));
     };
+    // Guidance "replan" with the servicer not yet placed: the first natural orbit is planned
+    // on the initial spin state and the run starts on it.
+    try {
+      if (orbit_planner_ && !s_.r0_H_m && (s_.replan_when == "always" || planner_->stalled(s_.omega0_BN_B_rad_s)))
+        first_orbit(res);
+    } catch (const std::exception& e) {
+      fail0(std::string("at t = 0, the first orbit: ") + e.what());
+    }
+    State y = initial_state();
     try {
       if (model_.sensing_on()) {
         readings_ = ReadingErrors(s_);
@@ -299,6 +308,9 @@ class Simulator final : public Callbacks {
     if (L.t >= L.next_replan - eps) {
       L.next_replan += s_.replan_h * 3600.0;
       if (L.next_replan >= L.tf * (1 - 1e-12)) L.next_replan = kInf;  // none at the final time
+      // A plan is the loop's costliest event; re-plans closer than the output grid (found by
+      // fuzz_simulate: replan_h of seconds) must not outlive the budget between two samples.
+      check_wall(res);
     }
     if ((window_closed || replanned) && res.stats.restarts == restarts0) {
       const auto r0 = Clock::now();

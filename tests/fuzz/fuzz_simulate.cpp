@@ -205,9 +205,9 @@ const std::vector<Set>& law_setters() {
 //! committed corpus keeps decoding as before.
 const std::vector<Set>& guidance_setters() {
   static const std::vector<Set> table = {
-      // Not "replan" yet: its planner's work is not wall-budgeted (a tiny run with it took 44 s
-      // under the fuzzer, past max_wall_s = 0.1 s); it comes back when the planner checks the budget.
-      [](Scenario& s, FuzzedDataProvider& p) { s.guidance = pick(p, {"orbit", "hold", "teleport"}); },
+      // "replan": its planners check max_wall_s (reach.hpp's PlanDeadline; a tiny run with it
+      // took 44 s under the fuzzer, past max_wall_s = 0.1 s, before they did).
+      [](Scenario& s, FuzzedDataProvider& p) { s.guidance = pick(p, {"orbit", "hold", "teleport", "replan"}); },
       [](Scenario& s, FuzzedDataProvider& p) { s.replan_h = value(p, -1, 300); },
       [](Scenario& s, FuzzedDataProvider& p) { s.replan_when = pick(p, {"always", "stall", "never"}); },
       [](Scenario& s, FuzzedDataProvider& p) { s.hold_distance_m = value(p, -1, 60); },
