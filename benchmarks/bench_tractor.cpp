@@ -82,7 +82,7 @@ void BM_Fig8RemovalMission(benchmark::State& st) {
   s.target_model = TugTarget::BoxAndPanel;
   s.target_mass_kg = 3000;
   s.servicer_radius_m = 2;
-  s.omega0_B_deg_s = Vector3d(0.9, 1.7, -0.6);
+  s.omega0_BN_B_rad_s = Vector3d(0.9, 1.7, -0.6) * (kPi / 180);
   s.rho0_H_m = Vector3d(0, -15, 0);
   s.isp_s = 3000;
   s.output_dt_s = 3600;

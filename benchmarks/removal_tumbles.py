@@ -31,7 +31,7 @@ def tumbles(n: int, seed: int, rate_deg_s: float) -> list[tuple[list[float], lis
         q /= np.linalg.norm(q)
         if q[0] < 0:
             q = -q
-        out.append((w.tolist(), (q[1:] / (1 + q[0])).tolist()))
+        out.append((w.tolist(), q.tolist()))
     return out
 
 
@@ -44,12 +44,12 @@ def main() -> None:
     ap.add_argument("--json", help="write every run's summary here")
     a = ap.parse_args()
     rows = []
-    for i, (w, sig) in enumerate(tumbles(a.n, a.seed, a.rate_deg_s)):
+    for i, (w, q) in enumerate(tumbles(a.n, a.seed, a.rate_deg_s)):
         t0 = time.perf_counter()
-        r = tractor.mission(a.file, omega0_B_deg_s=w, sigma0_BN=sig)
+        r = tractor.mission(a.file, omega0_deg_s=w, quat0_BN=q)
         wall = time.perf_counter() - t0
         det = r.phases[0]
-        row = {"i": i, "omega0_B_deg_s": w, "sigma0_BN": sig, "status": r.status,
+        row = {"i": i, "omega0_deg_s": w, "quat0_BN": q, "status": r.status,
                "exits": [p["exit"] for p in r.phases], "days": r.t_end_s / 86400,
                "detumble_days": det["t_end_s"] / 86400, "dv_detumble_m_s": det["dv_S_m_s"],
                "dv_total_m_s": r.dv_S_m_s, "propellant_kg": r.propellant_kg, "delta_a_km": r.delta_a_m / 1e3,

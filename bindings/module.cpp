@@ -72,6 +72,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = TOUCHLESS_VERSION;
   m.attr("k_coulomb") = touchless::kCoulomb;
   m.attr("mean_motion_geo") = touchless::kMeanMotionGEO;
+  m.attr("earth_radius_m") = touchless::kEarthRadius_m;  // EGM96: J2, the shadow
   m.attr("deg") = touchless::kDeg;
 
   // Dependency order: types used by later signatures are registered first.

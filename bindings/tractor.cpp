@@ -76,7 +76,14 @@ void bind_tractor(py::module_& m) {
   py::class_<TugSettings> cls(m, "TugSettings",
                               "Every parameter of an electrostatic-tractor run (docs/tractor.md §3); the\n"
                               "defaults are the reference simulator's reorbit scenario with the engine's GM.");
-  Fields<TugSettings>(cls).add_all().finish(&tractor::validate);
+  // omega0_deg_s: the same alias as the Scenario's (the tumble in deg/s, stored in rad/s).
+  Fields<TugSettings>(cls).add_all().alias("omega0_deg_s", "omega0_BN_B_rad_s").finish(&tractor::validate);
+  cls.def_property(
+      "omega0_deg_s", [](const TugSettings& s) { return Eigen::Vector3d(s.omega0_BN_B_rad_s / touchless::kDeg); },
+      [](TugSettings& s, const py::object& v) {
+        s.omega0_BN_B_rad_s = cast_field<Eigen::Vector3d>("omega0_deg_s", v) * touchless::kDeg;
+      },
+      "[deg/s] omega0_BN_B_rad_s in degrees per second (an alias, not stored separately)");
   cls.def("validate", [](const TugSettings& s) { tractor::validate(s); },
           "Raises ValueError naming the field for anything a run cannot start from.");
   cls.def("keep_out_distance_m", [](const TugSettings& s) { return keep_out_distance_m(s); },

@@ -449,9 +449,4 @@ double cylinder_projected_area_m2(double diameter_m, double length_m, const Eige
   return diameter_m * length_m * std::sqrt(1.0 - c * c) + kPi * R * R * c;
 }
 
-bool in_earth_shadow(const Eigen::Vector3d& r_N_m, const Eigen::Vector3d& sun_N) {
-  const double along = r_N_m.dot(sun_N);
-  return along < 0 && (r_N_m - along * sun_N).squaredNorm() < kEarthRadiusM * kEarthRadiusM;
-}
-
 }  // namespace touchless::charging

@@ -80,7 +80,7 @@ TugChargingState charging_potentials(const TugSettings& s) {
   const double v = std::sqrt(s.mu_m3_s2 / s.a0_m);
   auto craft = [&](double R) {
     ch::Craft c;
-    c.capacitance_F = R / s.k_c;
+    c.capacitance_F = ch::sphere_capacitance_F(R);  // the detumble's convention (the equilibrium does not depend on it)
     c.area_m2 = 4 * M_PI * R * R;
     c.sunlit_area_m2 = M_PI * R * R;
     c.speed_m_s = v;
@@ -144,7 +144,7 @@ void validate_impl(const TugSettings& s, bool require_tug) {
   require_positive("mu_m3_s2", s.mu_m3_s2);
   require_positive("a0_m", s.a0_m);
   if (!(s.e0 >= 0 && s.e0 < 1)) fail("e0", s.e0, "must be in [0, 1) (an elliptic orbit)");
-  if (!(s.a0_m * (1 - s.e0) > kREarth_m)) fail("a0_m", s.a0_m, "the servicer's periapsis is inside the Earth");
+  if (!(s.a0_m * (1 - s.e0) > kEarthRadius_m)) fail("a0_m", s.a0_m, "the servicer's periapsis is inside the Earth");
   require_finite("epoch_mjd", s.epoch_mjd);
   // Angles beyond a turn carry no meaning and, far beyond it, no precision: sin(1e300 deg) is
   // noise, and the reference law's angle wrapping turns such values into a NaN thrust.
@@ -173,8 +173,8 @@ void validate_impl(const TugSettings& s, bool require_tug) {
     fail("phi_r_deg", s.phi_r_deg, "the reference law is singular at |phi| = 90 deg");
   if (!(s.force_limit_N > 0)) fail("force_limit_N", s.force_limit_N, "must be > 0 (inf: no limit)");
   if (!(s.isp_s > 0)) fail("isp_s", s.isp_s, "must be > 0 (inf: no mass loss)");
-  detail::require_finite_vec("omega0_B_deg_s", s.omega0_B_deg_s);
-  detail::require_finite_vec("sigma0_BN", s.sigma0_BN);
+  detail::require_finite_vec("omega0_BN_B_rad_s", s.omega0_BN_B_rad_s);
+  validate_quaternion(s.quat0_BN, "quat0_BN");
   if (!(s.detumble_depth >= 0 && s.detumble_depth <= 1)) fail("detumble_depth", s.detumble_depth, "must be in [0, 1]");
   if (!(s.detumble_layer > 0 && s.detumble_layer <= 1)) fail("detumble_layer", s.detumble_layer, "must be in (0, 1]");
   if (!(s.detumble_ratio_target == 0 || (s.detumble_ratio_target >= 1e-12 && s.detumble_ratio_target < 1)))
@@ -183,15 +183,15 @@ void validate_impl(const TugSettings& s, bool require_tug) {
     if (s.potential_law != TugPotential::Fixed)
       throw InvalidInput("potential_law", "detumble",
                          "a sphere target feels no torque: use target_model = 'box-and-panel'");
-    if (s.omega0_B_deg_s.norm() > 0)
-      fail("omega0_B_deg_s", s.omega0_B_deg_s.norm(), "a sphere target has no attitude: use target_model = 'box-and-panel'");
+    if (s.omega0_BN_B_rad_s.norm() > 0)
+      fail("omega0_BN_B_rad_s", s.omega0_BN_B_rad_s.norm(), "a sphere target has no attitude: use target_model = 'box-and-panel'");
   } else {
     const double m = box_and_panel().mass_kg;
     if (s.target_mass_kg != m)
       fail("target_mass_kg", s.target_mass_kg,
            "the box-and-panel target's mass is " + detail::to_str(m) + " kg (set it, or use target_model = 'sphere')");
-    if (s.detumble_ratio_target > 0 && !(s.omega0_B_deg_s.norm() > 0))
-      fail("detumble_ratio_target", s.detumble_ratio_target, "the target does not tumble (omega0_B_deg_s = 0)");
+    if (s.detumble_ratio_target > 0 && !(s.omega0_BN_B_rad_s.norm() > 0))
+      fail("detumble_ratio_target", s.detumble_ratio_target, "the target does not tumble (omega0_BN_B_rad_s = 0)");
   }
   if (s.potentials == TugCharging::Charging) {
     if (s.target_model != TugTarget::Sphere)
@@ -225,8 +225,7 @@ void validate_impl(const TugSettings& s, bool require_tug) {
     within(("K_diag[" + std::to_string(i) + "]").c_str(), s.K_diag[i], 0, 1.0);
     within(("P_diag[" + std::to_string(i) + "]").c_str(), s.P_diag[i], 0, 10.0);
   }
-  within("omega0_B_deg_s", s.omega0_B_deg_s.norm(), 0, 1e3);
-  within("sigma0_BN", s.sigma0_BN.norm(), 0, 1e3);
+  within("omega0_BN_B_rad_s", s.omega0_BN_B_rad_s.norm(), 0, 1e3 * kDegR);
   within("beam_energy_eV", s.beam_energy_eV, 0, 1e7);
   within("beam_current_max_A", s.beam_current_max_A, 0, 10);
   within("emitter_current_max_A", s.emitter_current_max_A, 0, 10);
@@ -334,9 +333,7 @@ struct Model {
 
   //! Positive in sunlight, negative in the cylindrical shadow, zero on its boundary.
   double shadow_function(double t, const Vector3d& r_N) const {
-    const Vector3d u = sun_position_N(t0_mjd + t / 86400.0).normalized();
-    const double along = r_N.dot(u);
-    return along < 0 ? (r_N - along * u).norm() - kREarth_m : r_N.norm();
+    return earth_shadow_function_m(r_N, sun_position_N(t0_mjd + t / 86400.0).normalized());
   }
 
   //! Everything at (t, y): accelerations, thrust, force, charges.
@@ -643,9 +640,8 @@ TugResult run_mission_impl(const TugSettings& base, const std::vector<TugPhase>&
     y0.segment<3>(Idx::rhod).setZero();
     y0[Idx::mS] = s.servicer_mass_kg;
     y0[Idx::dvS] = y0[Idx::dvT] = y0[Idx::work] = 0;
-    const double s2 = s.sigma0_BN.squaredNorm();
-    y0.segment<4>(Idx::quat) << (1 - s2) / (1 + s2), 2 * s.sigma0_BN / (1 + s2);
-    y0.segment<3>(Idx::omega) = s.omega0_B_deg_s * kDegR;
+    y0.segment<4>(Idx::quat) = normalized(s.quat0_BN);
+    y0.segment<3>(Idx::omega) = s.omega0_BN_B_rad_s;
   }
 
   model.lit = model.charged ? (model.shadow_function(t0, y0.segment<3>(Idx::rT)) > 0 ? 1 : 0) : 1;
@@ -698,7 +694,7 @@ TugResult run_mission_impl(const TugSettings& base, const std::vector<TugPhase>&
     scale[Idx::dvS] = scale[Idx::dvT] = 1.0;
     scale[Idx::work] = std::abs(E0);
     scale.segment<4>(Idx::quat).setConstant(1.0);
-    scale.segment<3>(Idx::omega).setConstant(std::max(s.omega0_B_deg_s.norm() * kDegR, 1e-6));
+    scale.segment<3>(Idx::omega).setConstant(std::max(s.omega0_BN_B_rad_s.norm(), 1e-6));
     Eigen::Map<State>(N_VGetArrayPointer(cv.atol)) = s.rtol * scale;
   }
   cv.mem = CVodeCreate(CV_ADAMS, cv.ctx);

@@ -171,8 +171,13 @@ TEST_CASE("Sunlight from the attitude: projected areas, the Earth's shadow, and 
   const Eigen::Vector3d sun(1, 0, 0);
   CHECK(in_earth_shadow(Eigen::Vector3d(-R, 0, 0), sun));
   CHECK(!in_earth_shadow(Eigen::Vector3d(R, 0, 0), sun));
-  CHECK(in_earth_shadow(Eigen::Vector3d(-R, 0.99 * kEarthRadiusM, 0), sun));
-  CHECK(!in_earth_shadow(Eigen::Vector3d(-R, 1.01 * kEarthRadiusM, 0), sun));
+  CHECK(in_earth_shadow(Eigen::Vector3d(-R, 0.99 * kEarthRadius_m, 0), sun));
+  CHECK(!in_earth_shadow(Eigen::Vector3d(-R, 1.01 * kEarthRadius_m, 0), sun));
+  // Its signed function (the tractor's shadow root): zero on the cylinder, continuous across it.
+  CHECK(earth_shadow_function_m(Eigen::Vector3d(-R, kEarthRadius_m, 0), sun) == Approx(0.0).margin(1e-6));
+  CHECK(earth_shadow_function_m(Eigen::Vector3d(-R, 0, 0), sun) == Approx(-kEarthRadius_m));
+  CHECK(earth_shadow_function_m(Eigen::Vector3d(-R, 0.5 * kEarthRadius_m, 0), sun) == Approx(-0.5 * kEarthRadius_m));
+  CHECK(earth_shadow_function_m(Eigen::Vector3d(-1e3, 2 * kEarthRadius_m, 0), sun) == Approx(kEarthRadius_m));
 
   // A run: with the Sun set, the areas follow the attitude. At the equinox (Sun in the orbit
   // plane) the target enters the shadow once a day; along the orbit plane's normal never.

@@ -239,7 +239,7 @@ TEST_CASE("fuzz_tractor: a subnormal semimajor-axis target is refused, not a han
   CHECK(r.status == "target-reached");
   CHECK(r.delta_a_m == Approx(1e-3).epsilon(1e-3));
   s.delta_a_target_m = 0;
-  s.omega0_B_deg_s << 0, 0, 1;
+  s.omega0_BN_B_rad_s << 0, 0, 1 * kPi / 180;
   s.target_model = tractor::TugTarget::BoxAndPanel;
   s.detumble_ratio_target = 1e-13;
   CHECK_THROWS_WITH(tractor::validate(s), Contains("detumble_ratio_target") && Contains("1e-12"));

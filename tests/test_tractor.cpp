@@ -10,10 +10,6 @@
 using namespace touchless;
 using namespace touchless::tractor;
 
-namespace {
-constexpr double kDeg = 0.017453292519943295;
-}
-
 TEST_CASE("elements_to_rv: energy, angular momentum and the node line", "[tractor]") {
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(0, 1);

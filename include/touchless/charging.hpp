@@ -25,6 +25,11 @@ namespace touchless::charging {
 inline constexpr double kElementaryCharge_C = 1.602176634e-19;  //!< [C] (exact, SI 2019)
 inline constexpr double kElectronMass_kg = 9.1093837015e-31;    //!< [kg] CODATA 2018
 inline constexpr double kProtonMass_kg = 1.6726219e-27;         //!< [kg] the reference simulator's value
+inline constexpr double kEpsilon0_F_m = 8.8541878128e-12;       //!< [F/m] vacuum permittivity, CODATA 2018
+
+//! [F] Self-capacitance 4 pi eps0 R of an isolated sphere of radius R [m]: the one convention of
+//! the charging model's self-capacitances (the detumble's and the tug's).
+inline double sphere_capacitance_F(double radius_m) { return 4 * 3.141592653589793 * kEpsilon0_F_m * radius_m; }
 //! [V] energy scale of the beam's soft cut-off 1 - exp(-(E_b - Delta)/scale) (the reference's 20 V).
 inline constexpr double kBeamCutoffScale_V = 20.0;
 
@@ -258,9 +263,6 @@ double projected_area_m2(const Eigen::Vector3d& face_areas_m2, const Eigen::Vect
 Eigen::Vector3d box_and_panel_face_areas_m2();
 //! [m^2] Projected area of a closed right circular cylinder (axis z) along the unit u.
 double cylinder_projected_area_m2(double diameter_m, double length_m, const Eigen::Vector3d& u);
-//! True if a craft at r_N [m] from the Earth's centre is in its cylindrical shadow for the
-//! unit Sun direction sun_N (behind the Earth and within R_E of the Sun line).
-bool in_earth_shadow(const Eigen::Vector3d& r_N_m, const Eigen::Vector3d& sun_N);
-inline constexpr double kEarthRadiusM = 6.378137e6;
+// The Earth's shadow: touchless::in_earth_shadow (orbit.hpp), the one shadow model.
 
 }  // namespace touchless::charging

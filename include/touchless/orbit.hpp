@@ -25,6 +25,22 @@ inline CosSin cos_sin(double angle) { return {std::cos(angle), std::sin(angle)};
 //! Default GEO mean motion [rad/s] (docs/model.md §1).
 inline constexpr double kMeanMotionGEO = 7.2921159e-5;
 
+//! [m] The Earth's equatorial radius (EGM96, the radius its J2 is defined with): the one value
+//! the engine uses, for J2, the shadow and the periapsis check.
+inline constexpr double kEarthRadius_m = 6378136.3;
+
+//! [m] The cylindrical Earth shadow's signed function at r_N [m] from the Earth's centre, for the
+//! unit Sun direction sun_N: positive in sunlight, negative in the shadow (behind the Earth and
+//! within kEarthRadius_m of the Sun line), zero on its boundary. Continuous, for root finding.
+inline double earth_shadow_function_m(const Eigen::Vector3d& r_N_m, const Eigen::Vector3d& sun_N) {
+  const double along = r_N_m.dot(sun_N);
+  return along < 0 ? (r_N_m - along * sun_N).norm() - kEarthRadius_m : r_N_m.norm();
+}
+//! True in the cylindrical shadow (earth_shadow_function_m < 0).
+inline bool in_earth_shadow(const Eigen::Vector3d& r_N_m, const Eigen::Vector3d& sun_N) {
+  return earth_shadow_function_m(r_N_m, sun_N) < 0;
+}
+
 //! CW acceleration (without forcing) of the servicer relative to the target, in H.
 inline Eigen::Vector3d cw_acceleration(double n, const Eigen::Vector3d& r_H, const Eigen::Vector3d& v_H) {
   return {2 * n * v_H.y() + 3 * n * n * r_H.x(), -2 * n * v_H.x(), -n * n * r_H.z()};

@@ -394,16 +394,15 @@ class Simulator final : public Callbacks {
   //! The charging System of the scenario (docs/charging.md "In the engine"): plasma preset,
   //! the servicer sphere and the target's areas, the tracking loop's limits.
   void setup_charging() {
-    constexpr double kEps0 = 8.8541878128e-12;
     const double speed = std::cbrt(kMuEarth_m3_s2 * s_.mean_motion_rad_s);  // circular-orbit speed [m/s]
     csys_.plasma = charging::plasma_preset(s_.charging_plasma, "charging_plasma");
     csys_.servicer.area_m2 = 4 * kPi * s_.servicer_radius_m * s_.servicer_radius_m;
-    csys_.servicer.capacitance_F = 4 * kPi * kEps0 * s_.servicer_radius_m;
+    csys_.servicer.capacitance_F = charging::sphere_capacitance_F(s_.servicer_radius_m);
     csys_.servicer.sunlit_area_m2 = s_.charging_sunlit_area_S_m2;
     csys_.servicer.speed_m_s = speed;
     csys_.target.area_m2 = s_.charging_area_T_m2;
     // Self-capacitance only if the truth has no body charges: the sphere of equal area.
-    csys_.target.capacitance_F = 4 * kPi * kEps0 * std::sqrt(s_.charging_area_T_m2 / (4 * kPi));
+    csys_.target.capacitance_F = charging::sphere_capacitance_F(std::sqrt(s_.charging_area_T_m2 / (4 * kPi)));
     csys_.target.sunlit_area_m2 = s_.charging_sunlit_area_T_m2;
     csys_.target.speed_m_s = speed;
     csys_.beam = charging::Beam{s_.charging_beam_energy_eV, 0.0, s_.charging_alpha};
@@ -546,7 +545,7 @@ class Simulator final : public Callbacks {
       // The target on its circular orbit of radius (mu / n^2)^(1/3): along the Hill frame's x at t.
       const double n = s_.mean_motion_rad_s;
       const double r_orbit_m = std::cbrt(kMuEarth_m3_s2 / (n * n));
-      lit = !charging::in_earth_shadow(r_orbit_m * dcm_NH(cos_sin(n * t)).col(0), sun_N);
+      lit = !in_earth_shadow(r_orbit_m * dcm_NH(cos_sin(n * t)).col(0), sun_N);
     }
     double A_T = 0, A_S = 0;
     if (lit) {

@@ -32,12 +32,13 @@
 #include "touchless/attitude.hpp"  // dcm_BN_from_mrp
 #include "touchless/errors.hpp"
 #include "touchless/fields.hpp"
+#include "touchless/geometry.hpp"  // kKeepOutMargin_m, the detumble's keep-out margin
+#include "touchless/orbit.hpp"  // kEarthRadius_m, the shadow
 
 namespace touchless::tractor {
 
 inline constexpr double kG0_m_s2 = 9.80665;              //!< [m/s^2] standard gravity (Isp -> exhaust speed)
 inline constexpr double kJ2Earth = 1.08262668e-3;        //!< Earth J2 (EGM96)
-inline constexpr double kREarth_m = 6378136.3;           //!< [m] Earth equatorial radius (EGM96)
 inline constexpr double kMuSun_m3_s2 = 1.32712440018e20;  //!< [m^3/s^2]
 inline constexpr double kMuMoon_m3_s2 = 4.9028000661e12;  //!< [m^3/s^2]
 inline constexpr double kAU_m = 1.495978707e11;          //!< [m]
@@ -262,25 +263,23 @@ Vector3d moon_position_N(double mjd);
 //! [m/s^2] J2 acceleration at r_N (the z axis is the Earth's pole).
 inline Vector3d j2_acceleration(double mu, const Vector3d& r_N) {
   const double r2 = r_N.squaredNorm(), r = std::sqrt(r2);
-  const double k = -1.5 * kJ2Earth * mu * kREarth_m * kREarth_m / (r2 * r2 * r);
+  const double k = -1.5 * kJ2Earth * mu * kEarthRadius_m * kEarthRadius_m / (r2 * r2 * r);
   const double z2 = 5 * r_N.z() * r_N.z() / r2;
   return k * Vector3d(r_N.x() * (1 - z2), r_N.y() * (1 - z2), r_N.z() * (3 - z2));
 }
 //! [J/kg] the J2 term of the potential energy (with -mu/r: the energy whose gradient is -g).
 inline double j2_potential(double mu, const Vector3d& r_N) {
   const double r2 = r_N.squaredNorm(), r = std::sqrt(r2);
-  return 0.5 * mu * kJ2Earth * kREarth_m * kREarth_m / (r2 * r) * (3 * r_N.z() * r_N.z() / r2 - 1);
+  return 0.5 * mu * kJ2Earth * kEarthRadius_m * kEarthRadius_m / (r2 * r) * (3 * r_N.z() * r_N.z() / r2 - 1);
 }
 //! [m/s^2] third-body acceleration (direct + indirect) of a body of GM mu_b at s_N.
 inline Vector3d third_body_acceleration(double mu_b, const Vector3d& s_N, const Vector3d& r_N) {
   const Vector3d d = s_N - r_N;
   return mu_b * (d / std::pow(d.squaredNorm(), 1.5) - s_N / std::pow(s_N.squaredNorm(), 1.5));
 }
-//! 1 in sunlight, 0 in the Earth's cylindrical shadow.
+//! 1 in sunlight, 0 in the Earth's cylindrical shadow (orbit.hpp's one shadow model).
 inline double sunlight(const Vector3d& r_N, const Vector3d& sun_N) {
-  const Vector3d u = sun_N.normalized();
-  const double along = r_N.dot(u);
-  return (along < 0 && (r_N - along * u).norm() < kREarth_m) ? 0.0 : 1.0;
+  return in_earth_shadow(r_N, sun_N.normalized()) ? 0.0 : 1.0;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -338,8 +337,9 @@ struct TugSettings {
   double keep_out_m = 0.0;          //!< [m] minimum tug distance; 0: radii sum + 1.28 m
   // the target's attitude and detumble-while-tugging (docs/tractor.md §2.3)
   TugTarget target_model = TugTarget::Sphere;
-  Vector3d omega0_B_deg_s = Vector3d::Zero();  //!< [deg/s] initial target rate omega_BN in B
-  Vector3d sigma0_BN = Vector3d::Zero();       //!< initial target attitude (MRP)
+  // The tumble, in the detumble Scenario's names and units (a removal hands them to it as they are).
+  Vector3d omega0_BN_B_rad_s = Vector3d::Zero();                 //!< [rad/s] initial target rate omega_BN in B
+  Eigen::Vector4d quat0_BN = Eigen::Vector4d(1, 0, 0, 0);        //!< initial target attitude q_BN, scalar first
   TugPotential potential_law = TugPotential::Fixed;
   double detumble_depth = 0.5;       //!< |phi_T| in [(1 - depth) |phi_T_V|, |phi_T_V|]
   double detumble_layer = 0.05;      //!< width of the law's smooth switch (tanh boundary layer)
@@ -396,8 +396,8 @@ void visit_members(FieldTag<TugSettings>, V&& v) {
   v("isp_s", &S::isp_s, "[s] thruster specific impulse (inf: the servicer's mass is held)");
   v("keep_out_m", &S::keep_out_m, "[m] smallest tug distance allowed (0: radii sum + 1.28 m)");
   v("target_model", &S::target_model, "target: 'sphere' (target_radius_m) or 'box-and-panel' (Table 3 MSM, its inertia)");
-  v("omega0_B_deg_s", &S::omega0_B_deg_s, "[deg/s] initial target rate omega_BN in body axes (box-and-panel)");
-  v("sigma0_BN", &S::sigma0_BN, "initial target attitude, MRP sigma_BN (box-and-panel)");
+  v("omega0_BN_B_rad_s", &S::omega0_BN_B_rad_s, "[rad/s] initial target rate omega_BN in body axes (box-and-panel)");
+  v("quat0_BN", &S::quat0_BN, "initial target attitude quaternion q_BN, scalar first (box-and-panel; normalised)");
   v("potential_law", &S::potential_law, "'fixed' potentials or 'detumble' (target magnitude modulated, sign kept)");
   v("detumble_depth", &S::detumble_depth, "detumble law: |phi_T| spans [(1 - depth), 1] x |phi_T_V|, depth in [0, 1]");
   v("detumble_layer", &S::detumble_layer, "detumble law: relative width of its smooth switch, (0, 1]");
@@ -504,7 +504,7 @@ double target_bound_m(const TugSettings& s);
 
 //! [m] the smallest tug distance s allows: keep_out_m, or contact + 1.28 m as for the detumble.
 inline double keep_out_distance_m(const TugSettings& s) {
-  return s.keep_out_m > 0 ? s.keep_out_m : s.servicer_radius_m + target_bound_m(s) + 1.28;
+  return s.keep_out_m > 0 ? s.keep_out_m : s.servicer_radius_m + target_bound_m(s) + kKeepOutMargin_m;
 }
 
 //! The columns of TugResult::samples, in order (the one list: the bindings name arrays from it).

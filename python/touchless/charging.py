@@ -244,8 +244,9 @@ class VoltageEstimator:
         return phi + (abs(phi) * err if self.relative else err)
 
 
-#: [m] Earth's equatorial radius and the GEO radius (for the shadow of eclipse_fraction).
-R_EARTH_M = 6.378137e6
+#: [m] Earth's equatorial radius (the engine's one value, orbit.hpp) and the GEO radius (for the
+#: shadow of eclipse_fraction).
+R_EARTH_M = _core.earth_radius_m
 R_GEO_M = 4.2164e7
 
 

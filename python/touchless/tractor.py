@@ -64,29 +64,47 @@ def load_settings(path: str | Path) -> TugSettings:
         raise ValueError(f"{p}: {e}") from e
 
 
+def _quat_from_mrp(where: str, sigma: Any) -> list[float]:
+    """The quaternion (scalar first) of an MRP: ((1 - s^2), 2 sigma) / (1 + s^2)."""
+    sig = np.asarray(sigma, dtype=float) if not isinstance(sigma, (str, bool)) else np.array([])
+    if sig.shape != (3,) or not np.all(np.isfinite(sig)):
+        raise ValueError(f"{where}sigma0_BN = {sigma!r}: expected 3 finite numbers (an MRP)")
+    s2 = float(sig @ sig)
+    return [(1 - s2) / (1 + s2), *(2 * sig / (1 + s2)).tolist()]
+
+
 #: Old spellings of tug settings and phase fields that still load, converted here at the
-#: edge: old -> (new, factor: new = factor x old). The tug settings share the detumble
-#: Scenario's names and units for the same concept (a horizon in hours, a sample spacing).
-RENAMED: dict[str, tuple[str, float]] = {
+#: edge: old -> (new, conversion): a factor (new = factor x old, numbers or vectors) or a
+#: function. The tug settings share the detumble Scenario's names and units for the same
+#: concept (a horizon in hours, a sample spacing, the tumble's rate and attitude).
+RENAMED: dict[str, tuple[str, Any]] = {
     "output_step_s": ("output_dt_s", 1.0),
     "days": ("hours", 24.0),
     "max_days": ("max_hours", 24.0),
+    "omega0_B_deg_s": ("omega0_BN_B_rad_s", math.pi / 180.0),
+    "sigma0_BN": ("quat0_BN", _quat_from_mrp),
 }
 
 
 def _renamed(d: dict[str, Any], where: str = "") -> dict[str, Any]:
     out = dict(d)
-    for old, (new, factor) in RENAMED.items():
+    for old, (new, conv) in RENAMED.items():
         if old in out:
             if new in out:
                 raise ValueError(f"{where}{old} and {where}{new} both given: {old} is the old name of {new}; "
                                  f"give {new}")
             v = out.pop(old)
-            if factor != 1.0:
-                if isinstance(v, bool) or not isinstance(v, (int, float)):
-                    raise TypeError(f"{where}{old} = {v!r}: expected a number")
-                v = factor * v
-            unit = "" if factor == 1.0 else f" ({new} = {factor:g} x {old})"
+            if callable(conv):
+                v = conv(where, v)
+                unit = " (converted)"
+            elif conv != 1.0:
+                vals = v if isinstance(v, (list, tuple, np.ndarray)) else [v]
+                if any(isinstance(x, bool) or not isinstance(x, (int, float, np.floating, np.integer)) for x in vals):
+                    raise TypeError(f"{where}{old} = {v!r}: expected numbers")
+                v = [conv * float(x) for x in vals] if isinstance(v, (list, tuple, np.ndarray)) else conv * v
+                unit = f" ({new} = {conv:g} x {old})"
+            else:
+                unit = ""
             warnings.warn(f"{where}{old} is now {new}{unit}", DeprecationWarning, stacklevel=3)
             out[new] = v
     return out
@@ -110,9 +128,15 @@ def settings(base: TugSettings | dict[str, Any] | str | None = None, **overrides
     else:
         raise ValueError(f"base = {base!r}: expected None, 'reference', a dict, a TugSettings or a .toml path")
     d = s.to_dict()
+    aliases = dict(TugSettings.aliases)  # omega0_deg_s: the Scenario's alias of omega0_BN_B_rad_s
     for k, v in overrides.items():
-        if k not in d:
-            raise ValueError(f"{k} = {v!r}: unknown field; known: {', '.join(TugSettings.field_names)}")
+        if k in aliases:
+            if aliases[k] in overrides:
+                raise ValueError(f"{k} and {aliases[k]} both given: they set the same field")
+            d.pop(aliases[k], None)
+        elif k not in d:
+            raise ValueError(f"{k} = {v!r}: unknown field; known: {', '.join(TugSettings.field_names)} "
+                             f"(or {', '.join(aliases)})")
         d[k] = v
     return TugSettings.from_dict(d)
 
@@ -214,7 +238,7 @@ class DetumblePhase:
 
     ``scenario``: Scenario fields (``base``: the preset, default ``"fig8"``), e.g.
     ``{"guidance": "hold"}``. The mission fills what it owns: the tumble (the tug settings'
-    ``omega0_B_deg_s`` and ``sigma0_BN``), the servicer's radius and mass, ``k_c``, ``hours``
+    ``omega0_BN_B_rad_s`` and ``quat0_BN``), the servicer's radius and mass, ``k_c``, ``hours``
     (``max_hours``) and ``stop_T_ratio`` (``T_ratio``); the scenario may repeat them only with
     the same values."""
 
@@ -250,11 +274,8 @@ class DetumblePhase:
 
         sc = dict(self.scenario)
         base = sc.pop("base", "fig8")
-        w = np.radians(np.asarray(s.omega0_B_deg_s, dtype=float))
-        sig = np.asarray(s.sigma0_BN, dtype=float)
-        s2 = float(sig @ sig)
-        owned = {"name": self.name, "omega0_BN_B_rad_s": w.tolist(),
-                 "quat0_BN": [(1 - s2) / (1 + s2), *(2 * sig / (1 + s2)).tolist()],
+        owned = {"name": self.name, "omega0_BN_B_rad_s": np.asarray(s.omega0_BN_B_rad_s).tolist(),
+                 "quat0_BN": np.asarray(s.quat0_BN).tolist(),
                  "servicer_radius_m": s.servicer_radius_m, "servicer_mass_kg": s.servicer_mass_kg, "k_c": s.k_c,
                  "hours": self.max_hours, "stop_T_ratio": self.T_ratio}
         for k, v in owned.items():

@@ -46,7 +46,7 @@ void set_field(TugSettings& s, FuzzedDataProvider& p) {
     case 19: s.force_limit_N = value(p, 1e-5, 1); break;
     case 20: s.isp_s = value(p, 1, 1e4); break;
     case 21: s.target_model = p.ConsumeBool() ? TugTarget::BoxAndPanel : TugTarget::Sphere; break;
-    case 22: s.omega0_B_deg_s = Vector3d(value(p, -5, 5), value(p, -5, 5), value(p, -5, 5)); break;
+    case 22: s.omega0_BN_B_rad_s = Vector3d(value(p, -5, 5), value(p, -5, 5), value(p, -5, 5)) * (kPi / 180); break;  // [deg/s] decoded
     case 23: s.potential_law = TugPotential(p.ConsumeIntegralInRange<int>(0, 1)); break;
     case 24: s.detumble_depth = value(p, 0, 1); s.detumble_layer = value(p, 0, 1); break;
     case 25: s.delta_a_target_m = value(p, 0, 100); s.detumble_ratio_target = value(p, 0, 1); break;

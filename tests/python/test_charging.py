@@ -170,7 +170,7 @@ def test_voltage_estimator_statistics_and_determinism():
 def test_geo_eclipse_geometry():
     # Equinox: the longest shadow, 2 asin(R_E/r) of the orbit (about 69 min at GEO).
     full = charging.eclipse_duration_h(0.0)
-    assert full * 60 == pytest.approx(2 * math.degrees(math.asin(6.378137e6 / 4.2164e7)) / 360 * 23.9345 * 60, rel=1e-9)
+    assert full * 60 == pytest.approx(2 * math.degrees(math.asin(6378136.3 / 4.2164e7)) / 360 * 23.9345 * 60, rel=1e-9)
     assert 65 < full * 60 < 72
     assert charging.eclipse_duration_h(8.0) < full and charging.eclipse_duration_h(8.0) > 0
     assert charging.eclipse_duration_h(9.0) == 0.0 and charging.eclipse_duration_h(23.44) == 0.0

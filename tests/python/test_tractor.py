@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from touchless import tractor
+from touchless import _core, tractor
 
 REF = json.loads((Path(__file__).parent / "reference" / "tractor_bsk.json").read_text())
 MU = 3.986004418e14
@@ -310,7 +310,7 @@ def test_study_tractor_small_grid(tmp_path: Path) -> None:
 
 
 BODY = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0, L_r_m=15.0,
-            phi_S_V=20e3, phi_T_V=-20e3, omega0_B_deg_s=[0.53, 1.07, 1.6], output_dt_s=1800.0)
+            phi_S_V=20e3, phi_T_V=-20e3, omega0_deg_s=[0.53, 1.07, 1.6], output_dt_s=1800.0)
 
 
 @pytest.fixture(scope="module")
@@ -338,7 +338,7 @@ def test_box_and_panel_target_spins_freely_without_charge() -> None:
 
 
 def test_box_and_panel_keep_out_is_its_bounding_sphere() -> None:
-    s = tractor.settings(**{k: v for k, v in BODY.items() if k != "omega0_B_deg_s"})
+    s = tractor.settings(**{k: v for k, v in BODY.items() if k != "omega0_deg_s"})
     assert s.keep_out_distance_m() == pytest.approx(12.5, abs=0.01)  # 2 m servicer, as the detumble's
     with pytest.raises(ValueError, match="^L_r_m"):
         tractor.run(**{**BODY, "L_r_m": 12.0})
@@ -346,9 +346,10 @@ def test_box_and_panel_keep_out_is_its_bounding_sphere() -> None:
 
 @pytest.mark.parametrize(
     ("kw", "field"),
-    [({"potential_law": "detumble"}, "potential_law"), ({"omega0_B_deg_s": [0.0, 0.0, 1.0]}, "omega0_B_deg_s"),
+    [({"potential_law": "detumble"}, "potential_law"), ({"omega0_deg_s": [0.0, 0.0, 1.0]}, "omega0_BN_B_rad_s"),
      ({**BODY, "target_mass_kg": 2000.0}, "target_mass_kg"), ({**BODY, "detumble_depth": 1.5}, "detumble_depth"),
-     ({**BODY, "omega0_B_deg_s": [0.0, 0.0, 0.0], "detumble_ratio_target": 0.1}, "detumble_ratio_target")],
+     ({**BODY, "omega0_deg_s": [0.0, 0.0, 0.0], "detumble_ratio_target": 0.1}, "detumble_ratio_target"),
+     ({**BODY, "quat0_BN": [0.0, 0.0, 0.0, 0.0]}, "quat0_BN.norm")],
 )
 def test_detumble_settings_are_checked(kw: dict, field: str) -> None:
     with pytest.raises(ValueError, match=f"^{field}"):
@@ -356,7 +357,7 @@ def test_detumble_settings_are_checked(kw: dict, field: str) -> None:
 
 
 MISSION_BASE = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0,
-                    omega0_B_deg_s=[0.9, 1.7, -0.6], output_dt_s=3600.0, isp_s=3000.0)
+                    omega0_deg_s=[0.9, 1.7, -0.6], output_dt_s=3600.0, isp_s=3000.0)
 
 
 def mission_phases(detumble_days: float = 30.0, tug_km: float = 20.0) -> list[dict]:
@@ -406,8 +407,10 @@ def test_removal_of_a_random_tumble() -> None:
     # State 6 of benchmarks/removal_tumbles.py (seed 20261224, 2 deg/s), the slowest of its first
     # nine: the held guidance drains it in 8.7 d (the tug engine's own detumble phase, the
     # smoothed switch law at a fixed point, now removed, completed 8 of 24 random tumbles, issue 29).
-    r = tractor.mission({**MISSION_BASE, "omega0_B_deg_s": [0.651311386966, 0.64756646109, 1.776640412599],
-                         "sigma0_BN": [0.160622241279, -0.596986943929, 0.452355674226]}, mission_phases(tug_km=5.0))
+    # Its MRP (0.160622241279, -0.596986943929, 0.452355674226) as the quaternion (1 - s^2, 2 sigma) / (1 + s^2).
+    r = tractor.mission({**MISSION_BASE, "omega0_deg_s": [0.651311386966, 0.64756646109, 1.776640412599],
+                         "quat0_BN": [0.26038353455785335, 0.20244562819183035, -0.752432514474124, 0.5701416435582667]},
+                        mission_phases(tug_km=5.0))
     assert r.status == "completed", r.message
     assert [p["exit"] for p in r.phases] == ["detumbled", "time", "delta-a"]
     assert 5.0 < r.phases[0]["t_end_s"] / 86400 < 15.0
@@ -566,3 +569,35 @@ def test_the_old_spelling_of_a_renamed_tug_setting_still_loads(tmp_path):
         assert tractor.DetumblePhase.from_dict({"kind": "detumble", "max_days": 1.5}).max_hours == 36.0
     with pytest.raises(ValueError, match="both given"):
         tractor.settings(days=1.0, hours=24.0)
+
+
+def test_the_tumble_takes_the_detumble_scenarios_names_and_the_old_ones_convert(tmp_path):
+    """omega0_B_deg_s / sigma0_BN (MRP) are omega0_BN_B_rad_s / quat0_BN now, the Scenario's;
+    omega0_deg_s is the same alias as the Scenario's. The old spellings convert exactly."""
+    w_deg, sig = [0.9, 1.7, -0.6], np.array([0.1, 0.3, -0.2])
+    bp = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0)
+    with pytest.warns(DeprecationWarning, match="omega0_B_deg_s is now omega0_BN_B_rad_s"):
+        old = tractor.settings(**bp, omega0_B_deg_s=w_deg)
+    assert np.array_equal(old.omega0_BN_B_rad_s, np.radians(w_deg))
+    assert old == tractor.settings(**bp, omega0_deg_s=w_deg)
+    assert np.array_equal(np.asarray(old.omega0_deg_s), np.degrees(np.radians(w_deg)))
+    with pytest.warns(DeprecationWarning, match="sigma0_BN is now quat0_BN"):
+        q = np.asarray(tractor.settings(**bp, sigma0_BN=sig.tolist()).quat0_BN)
+    # An independent check: the quaternion of the MRP's DCM (attitude.hpp, Sheppard's method).
+    assert np.allclose(q, _core.quat_from_dcm(_core.dcm_BN_from_mrp(sig)), rtol=0, atol=1e-15)
+    assert np.linalg.norm(q) == pytest.approx(1.0, abs=1e-15)
+    with pytest.raises(ValueError, match="sigma0_BN"):
+        tractor.settings(sigma0_BN=[1.0, 2.0])  # refused before the warning
+    with pytest.raises(ValueError, match="both given"):
+        tractor.settings(sigma0_BN=[0.0, 0.0, 0.0], quat0_BN=[1.0, 0.0, 0.0, 0.0])
+    # The removal's detumble phase gets the tumble as given (no conversion on the way).
+    s = tractor.settings(**bp, omega0_deg_s=w_deg, quat0_BN=[0.5, 0.5, 0.5, 0.5])
+    sc = tractor.DetumblePhase(scenario={"base": "fig8"}).build(s)
+    assert np.array_equal(sc.omega0_BN_B_rad_s, s.omega0_BN_B_rad_s)
+    assert np.array_equal(sc.quat0_BN, s.quat0_BN)
+    f = tmp_path / "old-tumble.toml"
+    f.write_text("[tug]\ntarget_model = 'box-and-panel'\ntarget_mass_kg = 3000.0\nomega0_B_deg_s = [0.0, 0.0, 1.0]\n"
+                 "sigma0_BN = [0.0, 0.0, 0.0]\n")
+    with pytest.warns(DeprecationWarning):
+        t = tractor.load_settings(f)
+    assert np.array_equal(t.quat0_BN, [1.0, 0.0, 0.0, 0.0]) and t.omega0_BN_B_rad_s[2] == math.radians(1.0)

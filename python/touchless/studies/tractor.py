@@ -62,7 +62,7 @@ def _one(case: dict[str, Any]) -> dict[str, Any]:
 
 #: The detumble-while-tugging trade: fig8's tumble on the box-and-panel, tugged at ±20 kV.
 _TRADE_BASE = dict(target_model="box-and-panel", target_mass_kg=3000.0, servicer_radius_m=2.0, phi_S_V=20e3,
-                   phi_T_V=-20e3, omega0_B_deg_s=[0.9, 1.7, -0.6], output_dt_s=3600.0, isp_s=3000.0)
+                   phi_T_V=-20e3, omega0_deg_s=[0.9, 1.7, -0.6], output_dt_s=3600.0, isp_s=3000.0)
 _MISSION = Path(__file__).resolve().parent.parent / "data" / "missions" / "fig8-removal.toml"
 
 
