@@ -19,7 +19,17 @@ namespace touchless {
 namespace sim {
 namespace {
 
-Eigen::Map<State> as_state(N_Vector v) { return Eigen::Map<State>(N_VGetArrayPointer(v)); }
+// The back ends carry the active part of the state (active_state_size: the first 14 without
+// the target's orbit block, all 20 with it); the callbacks see the whole State, the rest zero.
+Eigen::Map<Eigen::VectorXd> as_vector(N_Vector v) {
+  return Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(v), Eigen::Index(N_VGetLength(v)));
+}
+State as_state(N_Vector v) {
+  State y = State::Zero();
+  y.head(Eigen::Index(N_VGetLength(v))) = as_vector(v);
+  return y;
+}
+void set_vector(N_Vector v, const State& y) { as_vector(v) = y.head(Eigen::Index(N_VGetLength(v))); }
 
 template <class F>
 int guarded(Callbacks* cb, F&& f) {
@@ -37,7 +47,7 @@ int cb_full(double t, N_Vector y, N_Vector f, void* ud) {
   return guarded(cb, [&] {
     State fs;
     cb->f_full(t, as_state(y), fs);
-    as_state(f) = fs;
+    set_vector(f, fs);
   });
 }
 int cb_jac_full(double t, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector, N_Vector, N_Vector) {
@@ -45,7 +55,8 @@ int cb_jac_full(double t, N_Vector y, N_Vector, SUNMatrix J, void* ud, N_Vector,
   return guarded(cb, [&] {
     StateJac Js;
     cb->jac_full(t, as_state(y), Js);
-    Eigen::Map<StateJac>(SUNDenseMatrix_Data(J)) = Js;  // SUNDIALS dense is column-major
+    const Eigen::Index n = Eigen::Index(SUNDenseMatrix_Rows(J));
+    Eigen::Map<Eigen::MatrixXd>(SUNDenseMatrix_Data(J), n, n) = Js.topLeftCorner(n, n);  // column-major
   });
 }
 int cb_root(double t, N_Vector y, double* g, void* ud) {
@@ -81,12 +92,17 @@ void check(int flag, const char* what) {
 }
 
 
-void fill_atol(const Scenario& s, Eigen::Map<State> a) {
+void fill_atol(const Scenario& s, N_Vector v) {
+  State a;
   a.segment<4>(Idx::quat).setConstant(s.atol_quat);
   a.segment<3>(Idx::omega).setConstant(s.atol_omega_rad_s);
   a.segment<3>(Idx::r).setConstant(s.atol_r_m);
   a.segment<3>(Idx::v).setConstant(s.atol_v_m_s);
   a[Idx::dv] = s.atol_dv_m_s;
+  a.segment<3>(Idx::tr).setConstant(kTargetOrbitAtol_m);
+  a.segment<3>(Idx::tv).setConstant(kTargetOrbitAtol_m_s);
+  if (active_state_size(s) != Idx::core) a *= tolerance_factor(s);
+  set_vector(v, a);
 }
 
 //! CVODE BDF with Newton iteration and a dense linear solver (the translational feedback
@@ -94,18 +110,18 @@ void fill_atol(const Scenario& s, Eigen::Map<State> a) {
 class CvodeBackend final : public Backend {
  public:
   CvodeBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots)
-      : y_(N_VNew_Serial(14, ctx_.ctx)), roots_(roots) {
-    as_state(y_) = y0;
+      : y_(N_VNew_Serial(active_state_size(s), ctx_.ctx)), roots_(roots) {
+    set_vector(y_, y0);
     N_VEnableFusedOps_Serial(y_, SUNTRUE);  // one pass per fused vector operation (clones inherit it)
     mem_ = CVodeCreate(CV_BDF, ctx_.ctx);
     if (!mem_) throw NumericalError("CVodeCreate failed");
     check(CVodeSetErrHandlerFn(mem_, keep_message, &message_), "CVodeSetErrHandlerFn");
     check(CVodeInit(mem_, cb_full, 0.0, y_), "CVodeInit");
-    atol_ = N_VNew_Serial(14, ctx_.ctx);
-    fill_atol(s, as_state(atol_));
-    check(CVodeSVtolerances(mem_, s.rtol, atol_), "CVodeSVtolerances");
+    atol_ = N_VNew_Serial(active_state_size(s), ctx_.ctx);
+    fill_atol(s, atol_);
+    check(CVodeSVtolerances(mem_, s.rtol * tolerance_factor(s), atol_), "CVodeSVtolerances");
     check(CVodeSetUserData(mem_, cb), "CVodeSetUserData");
-    A_ = SUNDenseMatrix(14, 14, ctx_.ctx);
+    A_ = SUNDenseMatrix(active_state_size(s), active_state_size(s), ctx_.ctx);
     LS_ = SUNLinSol_Dense(y_, A_, ctx_.ctx);
     check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
     check(CVodeSetJacFn(mem_, cb_jac_full), "CVodeSetJacFn");
@@ -139,7 +155,7 @@ class CvodeBackend final : public Backend {
     accumulate();
     last_ = RunStats{};  // CVodeReInit zeroes the library's counters
     ++reinits_;
-    as_state(y_) = y;
+    set_vector(y_, y);
     check(CVodeReInit(mem_, t, y_), "CVodeReInit");
   }
   void add_stats(RunStats& s) override {
@@ -190,15 +206,15 @@ class CvodeBackend final : public Backend {
 class ErkBackend final : public Backend {
  public:
   ErkBackend(const Scenario& s, Callbacks* cb, const State& y0, bool roots)
-      : y_(N_VNew_Serial(14, ctx_.ctx)), roots_(roots) {
-    as_state(y_) = y0;
+      : y_(N_VNew_Serial(active_state_size(s), ctx_.ctx)), roots_(roots) {
+    set_vector(y_, y0);
     N_VEnableFusedOps_Serial(y_, SUNTRUE);
     mem_ = ERKStepCreate(cb_full, 0.0, y_, ctx_.ctx);
     if (!mem_) throw NumericalError("ERKStepCreate failed");
     check(ERKStepSetErrHandlerFn(mem_, keep_message, &message_), "ERKStepSetErrHandlerFn");
-    atol_ = N_VNew_Serial(14, ctx_.ctx);
-    fill_atol(s, as_state(atol_));
-    check(ERKStepSVtolerances(mem_, s.rtol, atol_), "ERKStepSVtolerances");
+    atol_ = N_VNew_Serial(active_state_size(s), ctx_.ctx);
+    fill_atol(s, atol_);
+    check(ERKStepSVtolerances(mem_, s.rtol * tolerance_factor(s), atol_), "ERKStepSVtolerances");
     check(ERKStepSetUserData(mem_, cb), "ERKStepSetUserData");
     check(ERKStepSetMaxNumSteps(mem_, 1000000), "ERKStepSetMaxNumSteps");
     if (s.max_step_s > 0) check(ERKStepSetMaxStep(mem_, s.max_step_s), "ERKStepSetMaxStep");
@@ -224,7 +240,7 @@ class ErkBackend final : public Backend {
     return Advance::Failed;
   }
   void restart(double t, const State& y) override {
-    as_state(y_) = y;
+    set_vector(y_, y);
     check(ERKStepReset(mem_, t, y_), "ERKStepReset");  // keeps the step size and counters
   }
   void add_stats(RunStats& s) override {

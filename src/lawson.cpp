@@ -119,12 +119,16 @@ struct ExpSet {
 class LawsonDp5 final : public Integrator {
  public:
   LawsonDp5(const Scenario& s, Callbacks* cb, const State& y0, bool roots)
-      : cb_(cb), roots_(roots), rtol_(s.rtol), max_step_(s.max_step_s > 0 ? s.max_step_s : 1e30) {
+      : cb_(cb), roots_(roots), full_(active_state_size(s) == Idx::size), rtol_(s.rtol),
+        max_step_(s.max_step_s > 0 ? s.max_step_s : 1e30) {
     atol_.segment<4>(Idx::quat).setConstant(s.atol_quat);
     atol_.segment<3>(Idx::omega).setConstant(s.atol_omega_rad_s);
     atol_.segment<3>(Idx::r).setConstant(s.atol_r_m);
     atol_.segment<3>(Idx::v).setConstant(s.atol_v_m_s);
     atol_[Idx::dv] = s.atol_dv_m_s;
+    atol_.segment<3>(Idx::tr).setConstant(kTargetOrbitAtol_m);
+    atol_.segment<3>(Idx::tv).setConstant(kTargetOrbitAtol_m_s);
+    if (full_) rtol_ *= tolerance_factor(s), atol_ *= tolerance_factor(s);
     restart_state(0.0, y0);
   }
   void set_event_time(double t) override { stop_ = std::isfinite(t) ? t : std::numeric_limits<double>::infinity(); }
@@ -200,6 +204,8 @@ class LawsonDp5 final : public Integrator {
   }
   double wrms(const State& e, const State& a, const State& b) const {
     const State w = (rtol_ * a.cwiseAbs().cwiseMax(b.cwiseAbs()) + atol_).cwiseInverse();
+    // Without the target's orbit the norm is the 14-state engine's, to the bit.
+    if (!full_) return std::sqrt((e.head<Idx::core>().cwiseProduct(w.head<Idx::core>())).squaredNorm() / double(Idx::core));
     return std::sqrt((e.cwiseProduct(w)).squaredNorm() / double(Idx::size));
   }
   static double quantize(double h) { return std::exp2(std::floor(8.0 * std::log2(h)) / 8.0); }
@@ -279,7 +285,8 @@ class LawsonDp5 final : public Integrator {
   }
   double initial_step() const {
     const State w = (rtol_ * y_.cwiseAbs() + atol_).cwiseInverse();
-    const double d0 = y_.cwiseProduct(w).norm(), d1 = f_.cwiseProduct(w).norm();
+    const double d0 = full_ ? y_.cwiseProduct(w).norm() : y_.head<Idx::core>().cwiseProduct(w.head<Idx::core>()).norm();
+    const double d1 = full_ ? f_.cwiseProduct(w).norm() : f_.head<Idx::core>().cwiseProduct(w.head<Idx::core>()).norm();
     double h = (d0 > 1e-5 && d1 > 1e-5) ? 0.01 * d0 / d1 : 1e-3;
     if (!(h > 0 && std::isfinite(h))) h = 1e-3;  // a non-finite state: the first attempt fails cleanly
     return quantize(std::min(h, std::min(max_step_, 1.0)));
@@ -381,6 +388,7 @@ class LawsonDp5 final : public Integrator {
 
   Callbacks* cb_;
   bool roots_;
+  bool full_;  // the target's orbit block is integrated (Scenario::target_orbit)
   double rtol_, max_step_;
   State atol_;
   double t_ = 0, t0_ = 0, t_end_ = 0, t_ref_ = 0, h_ = 0, g_ = 1, t_g_ = 0, t_ret_ = 0;

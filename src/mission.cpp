@@ -57,6 +57,9 @@ tractor::Handover handover_state(const Result& r, const tractor::TugSettings& ba
   h.t_s = t;
   h.r_T_N = a * Eigen::Vector3d(nt.c, nt.s, 0);
   h.v_T_N = a * n * Eigen::Vector3d(-nt.s, nt.c, 0);
+  // Scenario::target_orbit: where the electrostatic reaction moved the target (else zero).
+  h.r_T_N += r.target_dr_N_m.row(i).transpose();
+  h.v_T_N += r.target_dv_N_m_s.row(i).transpose();
   const Eigen::Vector3d r_H = r.r_H_m.row(i).transpose(), v_H = r.v_H_m_s.row(i).transpose();
   // r_H = r_S - r_T in the rotating H; rho = r_T - r_S; its inertial rate by the transport theorem.
   h.rho_N = -(NH * r_H);
@@ -103,6 +106,7 @@ RemovalResult run_removal(const Scenario& detumble, const tractor::TugSettings& 
     sum.T_ratio_end = d.T_J[0] > 0 ? d.T_J[last] / d.T_J[0] : 0.0;
     sum.separation_min_m = d.stats.min_separation_m;
     sum.separation_max_m = d.r_H_m.rowwise().norm().maxCoeff();
+    sum.delta_a_m = d.target_delta_a_m[last];  // 0 without Scenario::target_orbit
   }
   sum.switches = d.stats.switches;
   sum.beam_energy_J = d.stats.charging_beam_energy_J;
@@ -112,6 +116,7 @@ RemovalResult run_removal(const Scenario& detumble, const tractor::TugSettings& 
     m.samples.resize(0, Eigen::Index(tractor::tug_columns().size()));
     m.t_end_s = sum.t_end_s;
     m.dv_S_m_s = sum.dv_S_m_s;
+    m.delta_a_m = sum.delta_a_m;
     m.min_separation_m = sum.separation_min_m;
     m.max_separation_m = sum.separation_max_m;
     m.T_rot_ratio = sum.T_ratio_end;
@@ -130,6 +135,7 @@ RemovalResult run_removal(const Scenario& detumble, const tractor::TugSettings& 
     out.mission = tractor::run_mission_from(base, phases, h, 1);
     tractor::TugResult& m = out.mission;
     m.phases.insert(m.phases.begin(), sum);
+    m.delta_a_m += sum.delta_a_m;  // the whole removal's rise, the detumble's included
     m.min_separation_m = std::min(m.min_separation_m, sum.separation_min_m);
     m.max_separation_m = std::max(m.max_separation_m, sum.separation_max_m);
     m.steps += d.stats.steps;

@@ -194,6 +194,9 @@ void validate(const Scenario& s) {
     fail("hours", s.hours, "must be in (0, 8784]");
   if (!(s.stop_T_ratio == 0 || (s.stop_T_ratio >= 1e-12 && s.stop_T_ratio < 1)))
     fail("stop_T_ratio", s.stop_T_ratio, "must be 0 (none) or in [1e-12, 1)");
+  if (s.target_orbit && s.relative_motion == RelativeMotion::FixedInertial)
+    throw InvalidInput("target_orbit", "true",
+                       "the fixed inertial offset has no orbit (relative_motion = 'fixed-inertial'): use 'orbit'");
   require_positive("output_dt_s", s.output_dt_s);
   if (s.output_dt_s > s.hours * 3600) fail("output_dt_s", s.output_dt_s, "exceeds the run duration");
   if (s.hours * 3600 / s.output_dt_s > 5e7)

@@ -35,6 +35,7 @@ touchless_add_test(test_sensing)  # the controller's potential readings, docs/ch
 touchless_add_test(test_integrator)  # Lawson-DP5 against tight solutions (docs/model.md §8)
 touchless_add_test(test_potential_law)  # the potential-law seam, hysteresis, keep-out (docs/model.md §10)
 touchless_add_test(test_guidance)  # the held guidance in the event loop (docs/model.md §10.5)
+touchless_add_test(test_target_orbit)  # the target's absolute orbit block (Scenario::target_orbit)
 touchless_add_test(test_tabulated)  # tabulated interactions (docs/fields.md "Tabulated interactions")
 
 # The paper presets are run once and shared by all its cases: one ctest entry, not one per case.

@@ -107,6 +107,10 @@ TEST_CASE("The fixed-size detumble right-hand side allocates nothing", "[no_mall
   CHECK_NOTHROW(rhs_without_heap(m33));
   auto m21 = make_msm_detumble_model(s, mp, msm_model<2>(mp.cm_B_m), msm_model<1>(mp.cm_B_m), s.X_r_m);
   CHECK_NOTHROW(rhs_without_heap(m21));
+  Scenario so = s;
+  so.target_orbit = true;  // the target's orbit block: its gravity difference and the reaction
+  auto mo = make_msm_detumble_model(so, mp, msm_model<3>(mp.cm_B_m), msm_model<3>(mp.cm_B_m), so.X_r_m);
+  CHECK_NOTHROW(rhs_without_heap(mo));
 }
 
 TEST_CASE("Every potential law, the hysteresis and the hold allocate nothing in the hot path", "[no_malloc]") {
@@ -117,7 +121,9 @@ TEST_CASE("Every potential law, the hysteresis and the hold allocate nothing in 
     s.switch_hysteresis = 0.05;
     s.hold_N_m = Eigen::Vector3d(0, 0, 15);  // the hold reference in rhs, reference_motion and the Jacobian
     auto m = make_msm_detumble_model(s, mp, msm_model<3>(mp.cm_B_m), msm_model<3>(mp.cm_B_m), s.X_r_m);
-    m.start((State() << 1, 0, 0, 0, 0.01, 0.02, 0.01, 0, 17.5, 0, 0, 0, 0, 0).finished());  // T0 of the law
+    State y0 = State::Zero();
+    y0.head<Idx::core>() << 1, 0, 0, 0, 0.01, 0.02, 0.01, 0, 17.5, 0, 0, 0, 0, 0;
+    m.start(y0);  // T0 of the law
     CHECK_NOTHROW(rhs_without_heap(m));
     StateJac J;
     NoMalloc guard;

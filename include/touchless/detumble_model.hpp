@@ -4,7 +4,11 @@
 // templated on the truth and control interaction types (the concept of interaction.hpp;
 // MsmInteraction<N> is the model the engine uses, MsmDetumbleModel<NT, NC> below).
 //
-// State y (14): quat_BN (0..3), omega_BN_B (4..6), r_H (7..9), v_H (10..12), Delta-V (13).
+// State y (20): quat_BN (0..3), omega_BN_B (4..6), r_H (7..9), v_H (10..12), Delta-V (13),
+// and the optional block of the target's absolute orbit (Scenario::target_orbit): its
+// displacement from the reference circular orbit dr_N (14..16) and velocity dv_N (17..19), in
+// N. Off, the block stays zero and the integrators see only the first 14 (Idx::core), with
+// the arithmetic of the 14-state engine.
 // The translational part, CW plus the LROE feedback (16)-(17), is linear in (r_H, v_H) and
 // stiff: its Jacobian is exact (jac_implicit). The attitude block of the Jacobian omits the
 // small electrostatic coupling (jac_explicit_approx); Newton converges regardless.
@@ -28,13 +32,37 @@
 
 namespace touchless {
 
-using State = Eigen::Matrix<double, 14, 1>;
-using StateJac = Eigen::Matrix<double, 14, 14, Eigen::ColMajor>;
+using State = Eigen::Matrix<double, 20, 1>;
+using StateJac = Eigen::Matrix<double, 20, 20, Eigen::ColMajor>;
 
-//! Block offsets in the state.
+//! Block offsets in the state; core: the size without the target's orbit block.
 struct Idx {
-  static constexpr int quat = 0, omega = 4, r = 7, v = 10, dv = 13, size = 14;
+  static constexpr int quat = 0, omega = 4, r = 7, v = 10, dv = 13, core = 14, tr = 14, tv = 17, size = 20;
 };
+
+//! The size of the state the integrators carry for s: Idx::core, or Idx::size with the
+//! target's orbit block on.
+inline int active_state_size(const Scenario& s) { return s.target_orbit ? Idx::size : Idx::core; }
+
+//! [m] Radius of the reference circular orbit of mean motion n [rad/s] (mu = kMuEarth_m3_s2).
+inline double reference_orbit_radius_m(double n) { return std::cbrt(kMuEarth_m3_s2 / (n * n)); }
+
+//! The target's absolute orbit from the state's block at t: r_N = R0 o_r(t) + dr_N and
+//! v_N = R0 n o_theta(t) + dv_N (the reference circular orbit of mean motion n, radius R0).
+inline void target_orbit_N(const State& y, double n, double t, Eigen::Vector3d& r_N, Eigen::Vector3d& v_N) {
+  const double R0 = reference_orbit_radius_m(n);
+  const Eigen::Matrix3d NH = dcm_NH(cos_sin(n * t));
+  r_N = R0 * NH.col(0) + y.segment<3>(Idx::tr);
+  v_N = R0 * n * NH.col(1) + y.segment<3>(Idx::tv);
+}
+
+//! [m] The target's osculating semimajor axis minus the reference radius R0, at t.
+inline double target_delta_a_m(const State& y, double n, double t) {
+  Eigen::Vector3d r, v;
+  target_orbit_N(y, n, t, r, v);
+  const double a = 1.0 / (2.0 / r.norm() - v.squaredNorm() / kMuEarth_m3_s2);
+  return a - reference_orbit_radius_m(n);
+}
 
 //! The one-sphere servicer of the scenario (docs/model.md §1), its centre as reference point.
 inline SphereSet<1> servicer_spheres(const Scenario& s) {
@@ -182,6 +210,8 @@ class DetumbleModel {
         n_(s.mean_motion_rad_s),
         K_(lroe_gain_diag(s.mean_motion_rad_s) * (s.lroe_gain_scale / 1e4)),
         mass_factor_(1.0 / s.servicer_mass_kg + 1.0 / s.target_mass_kg.value_or(truth_mp.mass_kg)),
+        m_T_kg_(s.target_mass_kg.value_or(truth_mp.mass_kg)),
+        R0_m_(reference_orbit_radius_m(s.mean_motion_rad_s)),
         truth_(std::move(truth)),
         control_(std::move(control)) {
     truth_.resize(truth_res_);
@@ -401,11 +431,12 @@ class DetumbleModel {
     } else {
       r_B = C_BH * s_.fixed_offset_N_m;
     }
-    Eigen::Vector3d L_B = Eigen::Vector3d::Zero(), a_es_H = L_B, a_ff_H = L_B;
+    Eigen::Vector3d L_B = Eigen::Vector3d::Zero(), a_es_H = L_B, a_ff_H = L_B, F_S_B = L_B;
     // Adds w times the truth's torque and acceleration and the feed-forward at one potential pair.
     const auto electrostatics = [&](double phi_S, double phi_T, double w) {
       truth_.evaluate(r_B, phi_S, phi_T, truth_res_);
       L_B += w * truth_res_.L_T_B;
+      if (target_orbit_) F_S_B += w * truth_res_.F_S_B;
       const Eigen::Vector3d a_H = C_BH.transpose() * (w * truth_res_.F_S_B) * mass_factor_;
       a_es_H += a_H;
       if (s_.feedforward && orbit && feedforward_is_truth_) {
@@ -432,6 +463,16 @@ class DetumbleModel {
     }
     f.segment<4>(Idx::quat) = quat_rate(beta, w) - s_.quat_norm_gain_per_s * (beta.squaredNorm() - 1.0) * beta;
     f.segment<3>(Idx::omega) = omega_rate(I_, I_inv_, w, L_B);
+    if (target_orbit_) {
+      // The target's orbit under the electrostatic reaction F_T = -F_S, as its displacement from
+      // the reference circular orbit (Keplerian, mu / R0^3 = n^2): the gravity difference
+      // without cancellation (relative_gravity, Battin's f(q)), exact for any displacement.
+      const Eigen::Vector3d dr = y.segment<3>(Idx::tr), R_N = R0_m_ * dcm_NH(nt).col(0);
+      f.segment<3>(Idx::tr) = y.segment<3>(Idx::tv);
+      f.segment<3>(Idx::tv) = -relative_gravity(kMuEarth_m3_s2, R_N, -dr) - C_BN.transpose() * F_S_B / m_T_kg_;
+    } else {
+      f.segment<6>(Idx::tr).setZero();
+    }
     if (!orbit) {
       f.segment<7>(Idx::r).setZero();
       return;
@@ -477,6 +518,7 @@ class DetumbleModel {
   //! Jacobian of f_I (exact: f_I is linear in r, v).
   void jac_implicit(double t, StateJac& J) const {
     J.setZero();
+    if (target_orbit_) J.block<3, 3>(Idx::tr, Idx::tv).setIdentity();  // its gravity gradient (~n^2) is left out
     if (s_.relative_motion != RelativeMotion::Orbit) return;
     J.block<3, 3>(Idx::r, Idx::v).setIdentity();
     Eigen::Matrix3d Ar = Eigen::Matrix3d::Zero(), Av = Ar;  // CW
@@ -533,6 +575,8 @@ class DetumbleModel {
   double n_;
   Vector6d K_;
   double mass_factor_;
+  double m_T_kg_, R0_m_;  // [kg] target mass, [m] reference orbit radius (the target's orbit block)
+  bool target_orbit_ = s_.target_orbit;  // Scenario::target_orbit
   Eigen::Vector3d cm_error_B_;
   bool feedforward_is_truth_ = false;
   bool hold_ = false;  // Scenario::hold_N_m, or guidance "hold" once planned

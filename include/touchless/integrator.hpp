@@ -31,6 +31,7 @@
 //                       renormalised in place.
 //   quiet_point(t, y)   the loop reached an output time with no event pending: the place
 //                       where the explicit back end may hand back to CVODE.
+#include <cmath>
 #include <exception>
 #include <memory>
 #include <string>
@@ -43,6 +44,17 @@ namespace touchless {
 namespace sim {
 
 enum class Advance { Reached, Stopped, Root, Failed };
+
+//! [m], [m/s] Absolute tolerances of the target's orbit block (Scenario::target_orbit): its
+//! displacement grows to km and its dynamics is the day-long orbit, far slower than a step.
+inline constexpr double kTargetOrbitAtol_m = 1e-4, kTargetOrbitAtol_m_s = 1e-8;
+
+//! The factor on every tolerance of a run with the target's orbit block: a norm over 20
+//! entries divides by 20, so with tolerances times sqrt(14/20) the 14 of the detumble keep
+//! the error test they have without the block (its own, near-zero errors do not dilute it).
+inline double tolerance_factor(const Scenario& s) {
+  return active_state_size(s) == Idx::core ? 1.0 : std::sqrt(double(Idx::core) / double(Idx::size));
+}
 
 //! Model callbacks the back ends call (type-erased through SUNDIALS' user data).
 struct Callbacks {

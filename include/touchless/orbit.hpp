@@ -36,6 +36,22 @@ inline double earth_shadow_function_m(const Eigen::Vector3d& r_N_m, const Eigen:
   const double along = r_N_m.dot(sun_N);
   return along < 0 ? (r_N_m - along * sun_N).norm() - kEarthRadius_m : r_N_m.norm();
 }
+
+//! g(r_T) - g(r_S) for point-mass gravity, with r_S = r_T - rho, without the cancellation of
+//! the direct difference (Battin's f(q)): exact to rounding for |rho| << |r|.
+inline Eigen::Vector3d relative_gravity(double mu, const Eigen::Vector3d& r_T_N, const Eigen::Vector3d& rho_N) {
+  // g(r_T) - g(r_S) = -mu [r_T/|r_T|^3 - r_S/|r_S|^3], r_S = r_T + d, d = -rho.
+  const Eigen::Vector3d d = -rho_N;
+  const Eigen::Vector3d r_S = r_T_N + d;
+  const double rT2 = r_T_N.squaredNorm();
+  const double q = d.dot(2 * r_T_N + d) / rT2;  // |r_S|^2/|r_T|^2 - 1
+  const double s = std::pow(1 + q, 1.5);        // (|r_S|/|r_T|)^3
+  const double f = q * (3 + 3 * q + q * q) / (1 + s);  // (|r_S|/|r_T|)^3 - 1
+  const double rS3 = std::pow(r_S.squaredNorm(), 1.5);
+  // r_T/|r_T|^3 - r_S/|r_S|^3 = (r_T (|r_S|^3/|r_T|^3) - r_S)/|r_S|^3 = (f r_T - d)/|r_S|^3
+  return -mu * (f * r_T_N - d) / rS3;
+}
+
 //! True in the cylindrical shadow (earth_shadow_function_m < 0).
 inline bool in_earth_shadow(const Eigen::Vector3d& r_N_m, const Eigen::Vector3d& sun_N) {
   return earth_shadow_function_m(r_N_m, sun_N) < 0;

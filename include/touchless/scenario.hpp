@@ -161,6 +161,10 @@ struct Scenario {
   //! RunStats::exit then says "T-ratio" (a mission's detumble phase, docs/tractor.md §3.2).
   double stop_T_ratio = 0.0;
   double output_dt_s = 60.0;
+  //! Integrate the target's absolute orbit under the electrostatic reaction -F_S (from the
+  //! reference circular orbit at t = 0): Result.target_delta_a_m, the orbit raised or lowered
+  //! while detumbling, and the exact orbit a removal's tug continues from (detumble_model.hpp).
+  bool target_orbit = false;
 
   // --- Integrator (docs/model.md §8; tolerances per state block) ---
   //! "lawson-dp5" (default): Dormand-Prince 5(4) with the linear translational block exact;
@@ -326,6 +330,9 @@ void visit_members(FieldTag<Scenario>, V&& v) {
   v("stop_T_ratio", &S::stop_T_ratio,
     "end the run at the first output sample where T/T(0) <= this (0: none; else in [1e-12, 1))");
   v("output_dt_s", &S::output_dt_s, "[s] output grid spacing");
+  v("target_orbit", &S::target_orbit,
+    "integrate the target's absolute orbit under the electrostatic reaction (Result target_delta_a_m,\n"
+    "target_dr_N, target_dv_N); DEFAULT false: the target stays on the reference circular orbit");
   // Integrator, docs/model.md §8.
   v("integrator", &S::integrator,
     "'lawson-dp5' (DEFAULT): Dormand-Prince 5(4) in Lawson's form, the linear translational block\n"

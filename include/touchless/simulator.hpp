@@ -2,7 +2,8 @@
 #pragma once
 // Coupled attitude/relative-orbit detumble simulation (docs/model.md §3-§5), integrated by
 // Lawson-DP5 or CVODE BDF with ARKODE ERK restarts (Scenario::integrator, integrator.hpp,
-// §8). State (14): quat_BN (4), omega_BN_B (3), r_H (3), v_H (3), Delta-V (1).
+// §8). State (detumble_model.hpp): quat_BN (4), omega_BN_B (3), r_H (3), v_H (3), Delta-V (1),
+// and with Scenario::target_orbit the target's orbit displacement dr_N (3), dv_N (3).
 #include <Eigen/Core>
 #include <functional>
 #include <string>
@@ -114,6 +115,11 @@ struct Result {
   Eigen::VectorXd phi_S_read_V, phi_T_read_V;
   //! [m] the hold point in N the servicer is flown to (hold_N_m or guidance "hold"); zero: none.
   Series3 hold_N_m;
+  //! The target's orbit (Scenario::target_orbit; zero without it): [m] its osculating semimajor
+  //! axis minus the reference radius, [m, m/s] its displacement from the reference circular
+  //! orbit in N.
+  Eigen::VectorXd target_delta_a_m;
+  Series3 target_dr_N_m, target_dv_N_m_s;
   //! [s] transition time of each charging propagation (start and every switch; charging on):
   //! first time after which both potentials stay within 1 % of the swing; -1: not settled.
   Eigen::VectorXd charging_transition_s;
@@ -160,6 +166,12 @@ void visit_arrays(V&& v) {
     "hold point in N the servicer is flown to (hold_N_m or guidance 'hold'; zero: the reference orbit)");
   v("X", "X_m", &R::X_m, A::Samples, "A1 A2 x_off y_off B1 B2", "m",
     "osculating LROE [A1, A2, x_off, y_off, B1, B2] (eq 13)");
+  v("target_delta_a", "target_delta_a_m", &R::target_delta_a_m, A::Samples, "", "m",
+    "target's osculating semimajor axis minus the reference orbit's radius (target_orbit; else 0)");
+  v("target_dr_N", "target_dr_N_m", &R::target_dr_N_m, A::Samples, "x y z", "m",
+    "target's displacement from the reference circular orbit, N (target_orbit; else 0)");
+  v("target_dv_N", "target_dv_N_m_s", &R::target_dv_N_m_s, A::Samples, "x y z", "m/s",
+    "target's velocity relative to the reference circular orbit's, N (target_orbit; else 0)");
   v("X_r", "X_r_m", &R::X_r_m, A::Once, "A1 A2 x_off y_off B1 B2", "m", "reference LROE (eq 13)");
   v("charging_transition", "charging_transition_s", &R::charging_transition_s, A::Transitions, "", "s",
     "settling time of each charging transition, the start and every switch (charging on; -1: not settled)");

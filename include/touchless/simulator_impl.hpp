@@ -580,40 +580,24 @@ class Simulator final : public Callbacks {
     }
     return y;
   }
-  static void allocate(Result& r, long n) {
-    r.t_s.resize(n);
-    r.omega_BN_B.resize(n, 3);
-    r.quat_BN.resize(n, 4);
-    r.H_N.resize(n, 3);
-    r.T_J.resize(n);
-    r.r_H_m.resize(n, 3);
-    r.v_H_m_s.resize(n, 3);
-    r.phi_S_V.resize(n);
-    r.dV_m_s.resize(n);
-    r.X_m.resize(n, 6);
-    r.phi_S_achieved_V.resize(n);
-    r.phi_T_achieved_V.resize(n);
-    r.phi_S_read_V.resize(n);
-    r.phi_T_read_V.resize(n);
-    r.hold_N_m.resize(n, 3);
+  //! Every per-sample array of visit_arrays sized to n rows (conservatively: truncate keeps
+  //! the rows written so far).
+  static void resize_samples(Result& r, long n, bool keep) {
+    visit_arrays([&](const char*, const char*, auto pm, ArrayRows rows, auto&&...) {
+      if (rows != ArrayRows::Samples) return;
+      auto& a = r.*pm;
+      using A = std::decay_t<decltype(a)>;
+      if constexpr (A::RowsAtCompileTime != Eigen::Dynamic) {
+        (void)a;  // a fixed-size array (X_r): one per run
+      } else if constexpr (A::ColsAtCompileTime == 1) {
+        keep ? a.conservativeResize(n) : a.resize(n);
+      } else {
+        keep ? a.conservativeResize(n, A::ColsAtCompileTime) : a.resize(n, A::ColsAtCompileTime);
+      }
+    });
   }
-  static void truncate(Result& r, long n) {
-    r.t_s.conservativeResize(n);
-    r.omega_BN_B.conservativeResize(n, 3);
-    r.quat_BN.conservativeResize(n, 4);
-    r.H_N.conservativeResize(n, 3);
-    r.T_J.conservativeResize(n);
-    r.r_H_m.conservativeResize(n, 3);
-    r.v_H_m_s.conservativeResize(n, 3);
-    r.phi_S_V.conservativeResize(n);
-    r.dV_m_s.conservativeResize(n);
-    r.X_m.conservativeResize(n, 6);
-    r.phi_S_achieved_V.conservativeResize(n);
-    r.phi_T_achieved_V.conservativeResize(n);
-    r.phi_S_read_V.conservativeResize(n);
-    r.phi_T_read_V.conservativeResize(n);
-    r.hold_N_m.conservativeResize(n, 3);
-  }
+  static void allocate(Result& r, long n) { resize_samples(r, n, false); }
+  static void truncate(Result& r, long n) { resize_samples(r, n, true); }
   void note_separation(Result& r, const State& y) const {
     const double d = s_.relative_motion == RelativeMotion::FixedInertial ? s_.fixed_offset_N_m.norm()
                                                                          : y.segment<3>(Idx::r).norm();
@@ -647,6 +631,9 @@ class Simulator final : public Callbacks {
     r.dV_m_s[k] = y[Idx::dv];
     r.X_m.row(k) = rv_to_lroe(rH, vH, model_.mean_motion(), t).transpose();
     r.hold_N_m.row(k) = model_.hold_point_N().transpose();
+    r.target_dr_N_m.row(k) = y.segment<3>(Idx::tr).transpose();
+    r.target_dv_N_m_s.row(k) = y.segment<3>(Idx::tv).transpose();
+    r.target_delta_a_m[k] = s_.target_orbit ? target_delta_a_m(y, model_.mean_motion(), t) : 0.0;
   }
   void finish(Result& r, long k, const Integrator& integ, Clock::time_point wall0) {
     if (charging_ && model_.achieved.on && k > 0) book_hold_energy(r.t_s[k - 1], r);

@@ -99,21 +99,6 @@ inline void ecc_incl(double mu, const Vector3d& r_N, const Vector3d& v_N, double
   i_rad = std::acos(std::clamp(h.z() / h.norm(), -1.0, 1.0));
 }
 
-//! g(r_T) - g(r_S) for point-mass gravity, with r_S = r_T - rho, without the cancellation of
-//! the direct difference (Battin's f(q)): exact to rounding for |rho| << |r|.
-inline Vector3d relative_gravity(double mu, const Vector3d& r_T_N, const Vector3d& rho_N) {
-  // g(r_T) - g(r_S) = -mu [r_T/|r_T|^3 - r_S/|r_S|^3], r_S = r_T + d, d = -rho.
-  const Vector3d d = -rho_N;
-  const Vector3d r_S = r_T_N + d;
-  const double rT2 = r_T_N.squaredNorm();
-  const double q = d.dot(2 * r_T_N + d) / rT2;  // |r_S|^2/|r_T|^2 - 1
-  const double s = std::pow(1 + q, 1.5);        // (|r_S|/|r_T|)^3
-  const double f = q * (3 + 3 * q + q * q) / (1 + s);  // (|r_S|/|r_T|)^3 - 1
-  const double rS3 = std::pow(r_S.squaredNorm(), 1.5);
-  // r_T/|r_T|^3 - r_S/|r_S|^3 = (r_T (|r_S|^3/|r_T|^3) - r_S)/|r_S|^3 = (f r_T - d)/|r_S|^3
-  return -mu * (f * r_T_N - d) / rS3;
-}
-
 // ---------------------------------------------------------------------------------------
 // Tug laws
 

@@ -36,7 +36,8 @@ _ROWS: dict[str, str] = {n: rows for n, _, rows, *_ in ARRAY_INFO}
 (_TRANSITION,) = [(u, d) for n, _, rows, _, u, d in ARRAY_INFO if rows == "transition"]
 
 #: Arrays that files written before they existed lack; load() fills them from the commanded values.
-_OPTIONAL_ARRAYS = ("phi_S_achieved", "phi_T_achieved", "phi_S_read", "phi_T_read", "hold_N")
+_OPTIONAL_ARRAYS = ("phi_S_achieved", "phi_T_achieved", "phi_S_read", "phi_T_read", "hold_N", "target_delta_a",
+                    "target_dr_N", "target_dv_N")
 
 _FORMAT = "touchless.Result"
 _FORMAT_VERSION = 1
@@ -322,6 +323,9 @@ def load(path: str | os.PathLike[str]) -> Result:
             if "hold_N" not in arrays and arrays["t"].ndim == 1:  # before the hold point was saved
                 held = scenario.hold_N_m if scenario.hold_N_m is not None else [0.0, 0.0, 0.0]
                 arrays["hold_N"] = np.tile(np.asarray(held, dtype=np.float64), (n, 1))
+            for name in ("target_delta_a", "target_dr_N", "target_dv_N"):  # before Scenario.target_orbit
+                if name not in arrays and arrays["t"].ndim == 1:
+                    arrays[name] = np.zeros((n, 3) if _LABELS.get(name) else (n,))
             if no_read and "phi_S_achieved" in arrays and "phi_T_achieved" in arrays:
                 arrays["phi_S_read"] = arrays["phi_S_achieved"].copy()
                 arrays["phi_T_read"] = arrays["phi_T_achieved"].copy()

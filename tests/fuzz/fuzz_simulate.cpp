@@ -39,7 +39,8 @@ constexpr double kMinHorizon_s = 0.05, kMaxHorizon_s = 60.0;
 bool finite(const Result& r) {
   return r.t_s.allFinite() && r.omega_BN_B.allFinite() && r.quat_BN.allFinite() && r.H_N.allFinite() &&
          r.T_J.allFinite() && r.r_H_m.allFinite() && r.v_H_m_s.allFinite() && r.phi_S_V.allFinite() &&
-         r.dV_m_s.allFinite() && r.X_m.allFinite();
+         r.dV_m_s.allFinite() && r.X_m.allFinite() && r.target_delta_a_m.allFinite() &&
+         r.target_dr_N_m.allFinite() && r.target_dv_N_m_s.allFinite();
 }
 
 void check_result(const Result& r, const Scenario& s, bool partial) {
@@ -255,6 +256,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // committed corpus decodes as before: out of range, subnormal, or one that ends the run.
   if (p.remaining_bytes() > 0 && p.ConsumeBool())
     s.stop_T_ratio = p.ConsumeBool() ? value(p, -0.5, 1.5) : std::ldexp(1.0, -p.ConsumeIntegralInRange<int>(0, 1074));
+  // The target's orbit block (Scenario::target_orbit), read last for the same reason.
+  if (p.remaining_bytes() > 0) s.target_orbit = p.ConsumeBool();
   s.max_wall_s = kWallBudget_s;
   if (std::getenv("TOUCHLESS_FUZZ_DUMP")) dump(s);  // the decoded scenario, to reproduce a finding
 

@@ -139,8 +139,8 @@ def _toml_value(v):
 
 #: Fields whose test value excludes another's: the cylinder excludes offset_mass = x-edge, the
 #: Sun direction the fixed sunlit areas, the initial relative state the fixed-inertial motion,
-#: the default truth's table every other truth.
-_OWN_FILE = ("target", "charging_sun_N", "r0_H_m", "v0_H_m_s", "hold_N_m", "truth_table", "guidance")
+#: the default truth's table every other truth, the target's orbit the fixed-inertial motion.
+_OWN_FILE = ("target", "charging_sun_N", "r0_H_m", "v0_H_m_s", "hold_N_m", "truth_table", "guidance", "target_orbit")
 
 
 def test_every_scenario_field_is_reachable_from_toml_and_sweeps(tmp_path):

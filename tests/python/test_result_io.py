@@ -199,7 +199,9 @@ def test_csv(short_result, tmp_path):
     header = rows[0]
     assert header[0] == "t [s]"
     assert "omega_BN_B_x [rad/s]" in header and "X_y_off [m]" in header and "quat_BN_0" in header
-    assert len(header) == 1 + 3 + 4 + 3 + 1 + 3 + 3 + 1 + 2 + 2 + 3 + 1 + 6  # ... phi reads, hold_N, dV, X
+    # ... phi reads, hold_N, dV, X, target_delta_a, target_dr_N, target_dv_N
+    assert len(header) == 1 + 3 + 4 + 3 + 1 + 3 + 3 + 1 + 2 + 2 + 3 + 1 + 6 + 1 + 3 + 3
+    assert "target_delta_a [m]" in header and "target_dr_N_x [m]" in header
     assert "phi_S_achieved [V]" in header and "phi_T_achieved [V]" in header
     assert len(rows) == len(short_result) + 1
     data = np.array(rows[1:], dtype=float)

@@ -135,8 +135,8 @@ def test_field_names_cover_to_dict():
     # + integrator, servicer_spheres; + 15 charging_*, 5 sensing_*; + 5 potential-law fields, r0_H_m, v0_H_m_s,
     # 3 hold_*, keep_out_m; + truth_table (issue 20); + guidance, replan_h, replan_when, hold_distance_m,
     # hold_directions, hold_stall_ratio (the held guidance in the loop); + stop_T_ratio (a removal's exit);
-    # + hold_barrier_n, hold_barrier_band_m (the hold's keep-out barrier)
-    assert len(touchless.Scenario.field_names) == 90
+    # + hold_barrier_n, hold_barrier_band_m (the hold's keep-out barrier); + target_orbit (its orbit block)
+    assert len(touchless.Scenario.field_names) == 91
     assert touchless.OrbitOptimizerSettings.field_names == (
         "r_star_m",
         "upper_bound_m",

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import touchless
 from touchless import _core, tractor
 
 REF = json.loads((Path(__file__).parent / "reference" / "tractor_bsk.json").read_text())
@@ -601,3 +602,21 @@ def test_the_tumble_takes_the_detumble_scenarios_names_and_the_old_ones_convert(
     with pytest.warns(DeprecationWarning):
         t = tractor.load_settings(f)
     assert np.array_equal(t.quat0_BN, [1.0, 0.0, 0.0, 0.0]) and t.omega0_BN_B_rad_s[2] == math.radians(1.0)
+
+
+def test_removal_hands_the_targets_own_orbit_to_the_tug():
+    """Scenario.target_orbit in the detumble phase: the tug starts from the orbit the detumble
+    left (the reaction of the attraction moved it), and the mission's Delta-a counts it."""
+    phases = mission_phases(detumble_days=0.25)
+    phases[0]["scenario"] = {**phases[0]["scenario"], "target_orbit": True}
+    r = tractor.mission(MISSION_BASE, phases)
+    det = r.detumble
+    da = float(det.target_delta_a[-1])
+    assert da != 0.0 and np.all(np.isfinite(det.target_dr_N))
+    assert r.phases[0]["delta_a_m"] == da
+    R0 = (MU / touchless.Scenario().mean_motion_rad_s ** 2) ** (1 / 3)
+    assert r["a_T_m"][0] - R0 == pytest.approx(da, abs=1e-6)  # the tug's first sample: the same orbit
+    assert r.delta_a_m == pytest.approx(sum(p["delta_a_m"] for p in r.phases), abs=1e-6)
+    # Without the block the detumble phase leaves the target on its reference orbit.
+    plain = tractor.mission(MISSION_BASE, mission_phases(detumble_days=0.25))
+    assert plain.phases[0]["delta_a_m"] == 0.0 and plain["a_T_m"][0] == pytest.approx(R0, abs=1e-6)
