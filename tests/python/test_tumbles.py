@@ -147,6 +147,13 @@ def test_tumble_metrics_read_the_result():
     assert math.isnan(m["T_120h"])
     assert m["min_separation_m"] == pytest.approx(17.5, rel=1e-6)
     assert np.linalg.norm([m["spin_axis_x"], m["spin_axis_y"], m["spin_axis_z"]]) == pytest.approx(1.0)
+    assert "target_delta_a_m" not in m  # without the target's orbit block
+    # With it: the target's Delta-a read off the result, and the Delta-V equivalent n Delta-a / 2.
+    ro = touchless.run(touchless.scenario("fig8", hours=30, target_orbit=True), progress=False)
+    mo = tumble_metrics(ro)
+    assert mo["target_delta_a_m"] == ro.target_delta_a[-1] != 0.0
+    assert math.isnan(mo["target_delta_a_to_1e-2_m"])  # fig8 does not reach 1e-2 in 30 h
+    assert mo["T_24h"] == m["T_24h"]  # the block only observes
 
 
 def test_minor_axis_part_and_the_inertia_ratio():

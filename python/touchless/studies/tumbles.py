@@ -124,6 +124,16 @@ def tumble_metrics(r: Result) -> dict[str, Any]:
     for tag in LEVELS.values():  # the Delta-V spent until the level was reached (a mission ends there)
         t = out[f"t_{tag}_h"]
         out[f"dV_to_{tag}_m_s"] = float(np.interp(t, hours, dV)) if math.isfinite(t) else math.nan
+    # The target's own orbit (Scenario.target_orbit): how far the detumble's electrostatic
+    # reaction raised (> 0) or lowered it, and the Delta-V a tug would have to give the target
+    # for the same rise, n Delta-a / 2 (circular orbit): the part of the held guidance's thrust
+    # a removal does not lose (docs/model.md §10.7).
+    if getattr(r.scenario, "target_orbit", False):
+        da = np.asarray(r.target_delta_a, dtype=float)
+        out["target_delta_a_m"] = float(da[-1])
+        t = out["t_1e-2_h"]
+        out["target_delta_a_to_1e-2_m"] = float(np.interp(t, hours, da)) if math.isfinite(t) else math.nan
+        out["target_dv_to_1e-2_m_s"] = 0.5 * float(r.scenario.mean_motion_rad_s) * out["target_delta_a_to_1e-2_m"]
     out["min_separation_m"] = float(
         r.stats.get("min_separation_m", np.linalg.norm(np.asarray(r.r_H, dtype=float), axis=1).min())
     )
@@ -211,7 +221,8 @@ def tumbles(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     table_path = out / "tumbles.parquet"
-    base_s = scenario(base, **CONFIGURATIONS[configuration])
+    # target_orbit: the target's orbit is observed (Delta-a), the run itself unchanged.
+    base_s = scenario(base, target_orbit=True, **CONFIGURATIONS[configuration])
     samples = tumble_samples(omega_deg_s)  # the same seed: the same states for every guidance
     settings = RunSettings(hours=hours, workers=workers, client=client, processes=processes, progress=progress)
     frames = []
@@ -270,6 +281,11 @@ def tumbles(
                 q: _f(sub["dV_to_1e-2_m_s"].quantile(x)) for q, x in (("median", 0.5), ("p90", 0.9), ("max", 1.0))
             }
         res["min_separation_m"] = _f(sub["min_separation_m"].min())
+        if "target_delta_a_to_1e-2_m" in sub:
+            res["target_delta_a_to_1e-2_m"] = {q: _f(sub["target_delta_a_to_1e-2_m"].quantile(x))
+                                               for q, x in (("min", 0.0), ("median", 0.5), ("max", 1.0))}
+            res["target_dv_to_1e-2_m_s"] = {q: _f(sub["target_dv_to_1e-2_m_s"].quantile(x))
+                                            for q, x in (("min", 0.0), ("median", 0.5), ("max", 1.0))}
         res["median_switches"] = _f(np.median(sub["switches"]))
         if "switches_per_h" in sub:
             res["median_switches_per_h"] = _f(np.median(sub["switches_per_h"]))
