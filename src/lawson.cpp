@@ -209,6 +209,14 @@ class LawsonDp5 final : public Integrator {
     return std::sqrt((e.cwiseProduct(w)).squaredNorm() / double(Idx::size));
   }
   static double quantize(double h) { return std::exp2(std::floor(8.0 * std::log2(h)) / 8.0); }
+  //! y += a x over the active entries (without the target's orbit block its six stay zero:
+  //! the step's vector work is the 14-state engine's, measured 4 % of fig8's run otherwise).
+  void axpy(State& y, double a, const State& x) const {
+    if (full_)
+      y += a * x;
+    else
+      y.head<Idx::core>() += a * x.head<Idx::core>();
+  }
 
   //! One Lawson-DP5 attempt of size h from (t_, y_) with f_ = f(t_, y_): stage values and
   //! derivatives in K_ (N on (r, v), f elsewhere), the result in y1_, f1_; returns the error norm.
@@ -226,7 +234,7 @@ class LawsonDp5 final : public Integrator {
       for (int j = 0; j < i; ++j) {
         if (kA[i][j] == 0) continue;
         const double ha = h * kA[i][j];
-        Y += ha * F_[j];  // non-translational parts; (r, v) are overwritten below
+        axpy(Y, ha, F_[j]);  // non-translational parts; (r, v) are overwritten below
         const int k = kC90[i] - kC90[j];
         x += ha * (k == 0 ? N_[j] : Vec6(X.E[k] * N_[j]));
       }
@@ -242,7 +250,7 @@ class LawsonDp5 final : public Integrator {
     Vec6 ex = Vec6::Zero();
     for (int j = 0; j < kStages; ++j) {
       if (kE[j] == 0) continue;
-      e += (h * kE[j]) * F_[j];
+      axpy(e, h * kE[j], F_[j]);
       const int k = 90 - kC90[j];
       ex += (h * kE[j]) * (k == 0 ? N_[j] : Vec6(X.E[k] * N_[j]));
     }
@@ -294,13 +302,21 @@ class LawsonDp5 final : public Integrator {
   //! The last step's dense output at t in [t0_, t_]: DOPRI5's order-4 extension for the
   //! attitude and Delta-V, the cubic Hermite one for (r, v) (their stages are Lawson's).
   State interpolate(double t) const {
+    if (full_) return interpolate_n<Idx::size>(t);
+    State y = State::Zero();  // the target's orbit block stays zero
+    y.head<Idx::core>() = interpolate_n<Idx::core>(t);
+    return y;
+  }
+  template <int N>
+  Eigen::Matrix<double, N, 1> interpolate_n(double t) const {
+    using V = Eigen::Matrix<double, N, 1>;
     const double h = t_ - t0_, th = (t - t0_) / h;
-    const State yd = y_ - y0_, bs = h * f0_ - yd, r4 = yd - h * f_ - bs;
-    State r5 = State::Zero();
+    const V y0 = y0_.head<N>(), yd = y_.head<N>() - y0, bs = h * f0_.head<N>() - yd, r4 = yd - h * f_.head<N>() - bs;
+    V r5 = V::Zero();
     for (int i = 0; i < kStages; ++i)
-      if (kD[i] != 0) r5 += (h * kD[i]) * F_[i];
-    r5.segment<6>(kT).setZero();
-    return y0_ + th * (yd + (1 - th) * (bs + th * (r4 + (1 - th) * r5)));
+      if (kD[i] != 0) r5 += (h * kD[i]) * F_[i].template head<N>();
+    r5.template segment<6>(kT).setZero();
+    return y0 + th * (yd + (1 - th) * (bs + th * (r4 + (1 - th) * r5)));
   }
   double g(double t, const State& y) {
     ++g_evals_;
