@@ -5,7 +5,7 @@ in how long, at what Delta-V (docs/tractor.md §3.3).
     .venv/bin/python benchmarks/removal_tumbles.py --n 24 --seed 20261224 [--rate-deg-s 2] [--json F]
 
 Each tumble: the rate's direction uniform on the sphere at --rate-deg-s, the attitude uniform
-(a normalised 4-d Gaussian quaternion as an MRP of the short rotation)."""
+(a normalised 4-d Gaussian quaternion, its scalar part made >= 0)."""
 
 from __future__ import annotations
 
