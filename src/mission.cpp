@@ -34,6 +34,11 @@ void validate_removal(const Scenario& d, const tractor::TugSettings& base) {
   require_same("servicer_radius_m", d.servicer_radius_m, base.servicer_radius_m, "servicer_radius_m");
   require_same("servicer_mass_kg", d.servicer_mass_kg, base.servicer_mass_kg, "servicer_mass_kg");
   require_same("k_c", d.k_c, base.k_c, "k_c");
+  // The target's orbit block is integrated with the engine's GM; the tug continues from it.
+  if (d.target_orbit && base.mu_m3_s2 != kMuEarth_m3_s2)
+    detail::fail("mu_m3_s2", base.mu_m3_s2,
+                 "the detumble phase's target_orbit uses the Earth's GM " + detail::to_str(kMuEarth_m3_s2) +
+                     " m^3/s^2: the tug must continue with the same");
   const MassProperties mp = target_mass_properties(d), bp = box_and_panel();
   require_same("target_mass_kg", mp.mass_kg, bp.mass_kg, "box-and-panel mass");
   if (!((mp.inertia_cm_B - bp.inertia_cm_B).norm() <= 1e-9 * bp.inertia_cm_B.norm()) ||

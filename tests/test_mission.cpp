@@ -173,6 +173,11 @@ TEST_CASE("a removal's inputs are checked before anything runs, naming the field
   s = removal_settings();
   s.i0_deg = 10;
   CHECK_THROWS_WITH(run_removal(d, s, transfer_and_tug(1)), Catch::Contains("i0_deg"));
+  Scenario dt = d;  // the target's orbit block: the tug continues with the engine's GM
+  dt.target_orbit = true;
+  s = removal_settings();
+  s.mu_m3_s2 = kMuBasilisk_m3_s2;
+  CHECK_THROWS_WITH(run_removal(dt, s, transfer_and_tug(1)), Catch::Contains("mu_m3_s2"));
   Scenario e = d;
   e.stop_T_ratio = 0;
   CHECK_THROWS_WITH(run_removal(e, removal_settings(), transfer_and_tug(1)), Catch::Contains("stop_T_ratio"));
