@@ -92,18 +92,7 @@ void check(int flag, const char* what) {
 }
 
 
-void fill_atol(const Scenario& s, N_Vector v) {
-  State a;
-  a.segment<4>(Idx::quat).setConstant(s.atol_quat);
-  a.segment<3>(Idx::omega).setConstant(s.atol_omega_rad_s);
-  a.segment<3>(Idx::r).setConstant(s.atol_r_m);
-  a.segment<3>(Idx::v).setConstant(s.atol_v_m_s);
-  a[Idx::dv] = s.atol_dv_m_s;
-  a.segment<3>(Idx::tr).setConstant(kTargetOrbitAtol_m);
-  a.segment<3>(Idx::tv).setConstant(kTargetOrbitAtol_m_s);
-  if (active_state_size(s) != Idx::core) a *= tolerance_factor(s);
-  set_vector(v, a);
-}
+void fill_atol(const Scenario& s, N_Vector v) { set_vector(v, state_atol(s)); }
 
 //! CVODE BDF with Newton iteration and a dense linear solver (the translational feedback
 //! is stiff, docs/model.md §4), root finding on the switching function, stop times at events.

@@ -119,16 +119,8 @@ struct ExpSet {
 class LawsonDp5 final : public Integrator {
  public:
   LawsonDp5(const Scenario& s, Callbacks* cb, const State& y0, bool roots)
-      : cb_(cb), roots_(roots), full_(active_state_size(s) == Idx::size), rtol_(s.rtol),
-        max_step_(s.max_step_s > 0 ? s.max_step_s : 1e30) {
-    atol_.segment<4>(Idx::quat).setConstant(s.atol_quat);
-    atol_.segment<3>(Idx::omega).setConstant(s.atol_omega_rad_s);
-    atol_.segment<3>(Idx::r).setConstant(s.atol_r_m);
-    atol_.segment<3>(Idx::v).setConstant(s.atol_v_m_s);
-    atol_[Idx::dv] = s.atol_dv_m_s;
-    atol_.segment<3>(Idx::tr).setConstant(kTargetOrbitAtol_m);
-    atol_.segment<3>(Idx::tv).setConstant(kTargetOrbitAtol_m_s);
-    if (full_) rtol_ *= tolerance_factor(s), atol_ *= tolerance_factor(s);
+      : cb_(cb), roots_(roots), full_(active_state_size(s) == Idx::size), rtol_(s.rtol * tolerance_factor(s)),
+        max_step_(s.max_step_s > 0 ? s.max_step_s : 1e30), atol_(state_atol(s)) {
     restart_state(0.0, y0);
   }
   void set_event_time(double t) override { stop_ = std::isfinite(t) ? t : std::numeric_limits<double>::infinity(); }

@@ -56,6 +56,20 @@ inline double tolerance_factor(const Scenario& s) {
   return active_state_size(s) == Idx::core ? 1.0 : std::sqrt(double(Idx::core) / double(Idx::size));
 }
 
+//! The absolute tolerance of every state entry (the scenario's per block, the target orbit's
+//! kTargetOrbitAtol_*), times tolerance_factor: one list for every integrator.
+inline State state_atol(const Scenario& s) {
+  State a;
+  a.segment<4>(Idx::quat).setConstant(s.atol_quat);
+  a.segment<3>(Idx::omega).setConstant(s.atol_omega_rad_s);
+  a.segment<3>(Idx::r).setConstant(s.atol_r_m);
+  a.segment<3>(Idx::v).setConstant(s.atol_v_m_s);
+  a[Idx::dv] = s.atol_dv_m_s;
+  a.segment<3>(Idx::tr).setConstant(kTargetOrbitAtol_m);
+  a.segment<3>(Idx::tv).setConstant(kTargetOrbitAtol_m_s);
+  return a * tolerance_factor(s);  // 1 without the block: exact
+}
+
 //! Model callbacks the back ends call (type-erased through SUNDIALS' user data).
 struct Callbacks {
   virtual ~Callbacks() = default;

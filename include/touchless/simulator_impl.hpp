@@ -544,7 +544,7 @@ class Simulator final : public Callbacks {
     if (s_.charging_eclipse) {
       // The target on its circular orbit of radius (mu / n^2)^(1/3): along the Hill frame's x at t.
       const double n = s_.mean_motion_rad_s;
-      const double r_orbit_m = std::cbrt(kMuEarth_m3_s2 / (n * n));
+      const double r_orbit_m = reference_orbit_radius_m(n);
       lit = !in_earth_shadow(r_orbit_m * dcm_NH(cos_sin(n * t)).col(0), sun_N);
     }
     double A_T = 0, A_S = 0;
